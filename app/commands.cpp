@@ -12,6 +12,10 @@
 #include "geometry/tank_geometry_module.hpp"
 #include "io/summary_writer.hpp"
 #include "solver/case_setup.hpp"
+#ifdef DEMVOF_HAVE_CATALYST
+#include "catalyst/catalyst_adaptor.hpp"
+#include "catalyst/virtual_display.hpp"
+#endif
 
 namespace demvof::app {
 
@@ -39,6 +43,15 @@ void report_modules(const Simulation& sim) {
 
 int run_case(const RunOptions& o) {
   set_threads(o.threads);
+  const bool catalyst = o.images || !o.live_url.empty() || !o.catalyst_scripts.empty();
+#ifdef DEMVOF_HAVE_CATALYST
+  std::unique_ptr<catalyst::VirtualDisplay> display;  // outlives the simulation and its pipelines
+#else
+  if (catalyst) {
+    std::fprintf(stderr, "demvof: error: --images, --live and --catalyst need a build with DEMVOF_WITH_CATALYST=ON\n");
+    return kExitBadInput;
+  }
+#endif
   std::unique_ptr<Simulation> sim;
   try {
     const CaseParameters p = load_case_file(case_schema(), o.case_file, o.overrides);
@@ -50,6 +63,21 @@ int run_case(const RunOptions& o) {
       if (p.string("geometry.impeller") != "none" && p.real("geometry.speed") > 0.0)
         sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));
     }
+#ifdef DEMVOF_HAVE_CATALYST
+    if (catalyst) {
+      auto settings = catalyst::make_settings(p, o.images, o.live_url, o.catalyst_scripts, out);
+      if (settings.renders) {
+        std::filesystem::create_directories(out);
+        display = catalyst::VirtualDisplay::start_if_needed(out + "/xvfb.log");
+        if (display)
+          std::fprintf(stderr, "catalyst: no DISPLAY set; started a virtual X server (Xvfb %s, Mesa software rendering) for this run\n",
+                       display->display().c_str());
+      }
+      for (const auto& s : settings.scripts) std::fprintf(stderr, "catalyst: pipeline %s\n", s.c_str());
+      if (!o.live_url.empty()) std::fprintf(stderr, "catalyst: live link to %s (ParaView: Catalyst > Connect)\n", o.live_url.c_str());
+      sim->add_observer(std::make_unique<catalyst::CatalystAdaptor>(std::move(settings)));
+    }
+#endif
     sim->start(o.restart_file);  // initial conditions first: the header reports what was set up
     std::fprintf(stderr, "%s", describe_run(*sim).c_str());
     std::fprintf(stderr, "threads %d, output to %s\n", max_threads(), out.c_str());

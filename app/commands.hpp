@@ -17,6 +17,9 @@ struct RunOptions {
   std::vector<std::string> overrides;
   std::string restart_file;
   int threads = 0;
+  bool images = false;                        ///< run the case's Catalyst pipelines (PNG images)
+  std::string live_url;                       ///< Catalyst Live: HOST:PORT of a ParaView GUI; empty: off
+  std::vector<std::string> catalyst_scripts;  ///< own Catalyst scripts to run as well
 };
 
 int run_case(const RunOptions& o);

@@ -17,6 +17,10 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--set", run.overrides, "Override a case key: section.key=value (repeatable)");
   run_cmd->add_option("--restart", run.restart_file, "Continue from a checkpoint file");
   run_cmd->add_option("--threads", run.threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+  run_cmd->add_flag("--images", run.images, "Write the [catalyst] pipelines' images (PNG) under OUT/images; starts Xvfb when no DISPLAY is set");
+  auto* live_opt = run_cmd->add_option("--live", run.live_url, "Send the data to a ParaView GUI with Catalyst > Connect open (HOST:PORT, default localhost:22222)")
+                       ->expected(0, 1);
+  run_cmd->add_option("--catalyst", run.catalyst_scripts, "Also run this Catalyst script (version-2, e.g. saved by ParaView; repeatable)");
 
   std::string validate_file;
   std::vector<std::string> validate_overrides;
@@ -54,7 +58,10 @@ int main(int argc, char** argv) {
     const int rc = cli.exit(e);
     return rc == 0 ? 0 : kExitBadInput;
   }
-  if (*run_cmd) return run_case(run);
+  if (*run_cmd) {
+    if (live_opt->count() > 0 && run.live_url.empty()) run.live_url = "localhost:22222";
+    return run_case(run);
+  }
   if (*val_cmd) return validate_case(validate_file, validate_overrides);
   if (*info_cmd) return print_info();
   if (*schema_cmd) return print_schema(markdown);

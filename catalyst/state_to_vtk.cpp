@@ -51,4 +51,41 @@ vtkSmartPointer<vtkPolyData> particle_points(const ParticleView& p) {
   return poly;
 }
 
+vtkSmartPointer<vtkPolyData> surface_polydata(const SurfaceView& s) {
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  pts->SetDataTypeToDouble();
+  const auto n = static_cast<vtkIdType>(s.points.size() / 3);
+  pts->SetNumberOfPoints(n);
+  for (vtkIdType i = 0; i < n; ++i) pts->SetPoint(i, &s.points[static_cast<std::size_t>(3 * i)]);
+  auto tris = vtkSmartPointer<vtkCellArray>::New();
+  for (std::size_t t = 0; t + 2 < s.triangles.size(); t += 3) {
+    const vtkIdType ids[3] = {s.triangles[t], s.triangles[t + 1], s.triangles[t + 2]};
+    tris->InsertNextCell(3, ids);
+  }
+  poly->SetPoints(pts);
+  poly->SetPolys(tris);
+  return poly;
+}
+
+vtkSmartPointer<vtkPolyData> history_polydata(const std::vector<double>& times,
+                                              const std::map<std::string, std::vector<double>>& series) {
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  pts->SetDataTypeToDouble();
+  pts->SetNumberOfPoints(static_cast<vtkIdType>(times.size()));
+  auto line = vtkSmartPointer<vtkCellArray>::New();
+  line->InsertNextCell(static_cast<int>(times.size()));
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    pts->SetPoint(static_cast<vtkIdType>(i), times[i], 0.0, 0.0);
+    line->InsertCellPoint(static_cast<vtkIdType>(i));
+  }
+  poly->SetPoints(pts);
+  if (!times.empty()) poly->SetLines(line);
+  poly->GetPointData()->AddArray(make_array("time", 1, times));
+  for (const auto& [name, v] : series)
+    if (v.size() == times.size()) poly->GetPointData()->AddArray(make_array(name, 1, v));
+  return poly;
+}
+
 }  // namespace demvof::catalyst

@@ -6,6 +6,10 @@
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
 
+#include <map>
+#include <string>
+#include <vector>
+
 #include "solver/state.hpp"
 
 namespace demvof::catalyst {
@@ -16,5 +20,13 @@ vtkSmartPointer<vtkImageData> fluid_grid(const State& state);
 
 /// One vertex per particle, with each scalar and vector attribute as point data.
 vtkSmartPointer<vtkPolyData> particle_points(const ParticleView& particles);
+
+/// A triangle surface (the vessel, the impeller) as polygons.
+vtkSmartPointer<vtkPolyData> surface_polydata(const SurfaceView& surface);
+
+/// The run's history for charts: point n sits at (times[n], 0, 0) and carries each
+/// series' value n as point data ("time" included), NaN where a series was not yet reported.
+vtkSmartPointer<vtkPolyData> history_polydata(const std::vector<double>& times,
+                                              const std::map<std::string, std::vector<double>>& series);
 
 }  // namespace demvof::catalyst

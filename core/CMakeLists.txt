@@ -37,6 +37,7 @@ add_library(demvof_core STATIC
   io/field_writer.cpp
   io/timeseries_writer.cpp
   io/summary_writer.cpp
+  io/catalyst_keys.cpp
   solver/state.cpp
   solver/schedule.cpp
   solver/simulation.cpp

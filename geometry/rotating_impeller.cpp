@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
+#include "geometry/surface_view.hpp"
 #include "solver/state.hpp"
 
 namespace demvof::geometry {
@@ -65,6 +67,11 @@ void RotatingImpeller::setup(State& state) {
   shaft_from_ = bb.zmax() - g.h();
   shaft_to_ = has_shaft_ ? vessel_top_z(parts_.vessel) : z_hi_;
   state.velocity_forcing.push_back([this](State& s, double dt) { force(s, dt); });
+  // for in-situ visualisation: the impeller (and shaft) turned to the angle at that time
+  std::vector<const Mesh*> meshes{&parts_.impeller_mesh};
+  if (has_shaft_) meshes.push_back(&parts_.shaft_mesh);
+  auto at_rest = std::make_shared<SurfaceView>(surface_view(meshes));
+  state.surfaces.push_back({"impeller", [this, at_rest](double t) { return rotated(*at_rest, angle(t), axis_[0], axis_[1]); }});
 }
 
 double RotatingImpeller::frame_distance(const Vec3& x) const {

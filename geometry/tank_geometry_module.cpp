@@ -1,6 +1,9 @@
 #include "geometry/tank_geometry_module.hpp"
 
+#include <memory>
+
 #include "common/timer.hpp"
+#include "geometry/surface_view.hpp"
 #include "fluid/fluid_boundary.hpp"
 #include "fluid/two_phase_flow.hpp"
 
@@ -20,6 +23,13 @@ void TankGeometry::setup(State& state) {
   voxels_ = voxelize_tank(parts_, state.grid, static_cast<int>(params_.integer("geometry.subsamples")), !rotating);
   voxelise_seconds_ = seconds_since(t0);
   classify(state.grid);
+  // for in-situ visualisation: the vessel wall with its baffles, and a fixed impeller
+  auto vessel = std::make_shared<SurfaceView>(surface_view({&parts_.interior, &parts_.baffle_mesh}));
+  state.surfaces.push_back({"vessel", [vessel](double) { return *vessel; }});
+  if (parts_.has_impeller && !rotating) {
+    auto impeller = std::make_shared<SurfaceView>(surface_view({&parts_.impeller_mesh, &parts_.shaft_mesh}));
+    state.surfaces.push_back({"impeller", [impeller](double) { return *impeller; }});
+  }
 }
 
 void TankGeometry::classify(const Grid& g) {

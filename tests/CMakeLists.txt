@@ -72,6 +72,17 @@ if(DEMVOF_WITH_GUI)
   set_tests_properties(cli_gui PROPERTIES LABELS cli TIMEOUT 120)
 endif()
 
+# Catalyst end to end, with DISPLAY unset: images checked by pixel statistics, a state
+# saved by ParaView run unchanged, a Catalyst Live client (tests/catalyst/catalyst_tests.py)
+if(DEMVOF_WITH_CATALYST)
+  foreach(t images user_script live)
+    add_test(NAME catalyst_${t}
+             COMMAND ${DEMVOF_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/catalyst/catalyst_tests.py ${t} $<TARGET_FILE:demvof>
+                     ${PVPYTHON} ${CMAKE_CURRENT_BINARY_DIR}/test-output/catalyst-${t})
+    set_tests_properties(catalyst_${t} PROPERTIES LABELS catalyst TIMEOUT 600 ENVIRONMENT "${DEMVOF_TEST_ENV}")
+  endforeach()
+endif()
+
 # DEM contact report for docs/validation.md (scripts/validation/dem_contact.py)
 add_executable(demvof_dem_report validation/dem_contact_report.cpp)
 target_link_libraries(demvof_dem_report PRIVATE demvof_core demvof_warnings)

@@ -6,7 +6,11 @@
 #include <vtkDataArray.h>
 #include <vtkPointData.h>
 
+#include <cmath>
+
 #include "catalyst/state_to_vtk.hpp"
+#include "geometry/rotating_impeller.hpp"
+#include "geometry/tank_geometry_module.hpp"
 #include "support.hpp"
 
 using namespace demvof;
@@ -45,4 +49,52 @@ TEST(CatalystData, ParticlesBecomeVerticesWithAttributes) {
   EXPECT_EQ(poly->GetPoint(1)[2], 3.0);
   EXPECT_EQ(poly->GetPointData()->GetArray("diameter")->GetTuple1(2), 0.003);
   EXPECT_EQ(poly->GetPointData()->GetArray("velocity")->GetComponent(2, 2), 1.0);
+}
+
+TEST(CatalystData, TankPublishesItsVesselAndTheImpellerAtItsCurrentAngle) {
+  // The flat baffled tank at 10 mm cells: "vessel" (wall and four baffles) is fixed; the
+  // "impeller" surface at time t is the one at rest turned by omega t about the axis, so
+  // at a quarter turn each vertex (x, y) sits at (-y, x).
+  std::vector<std::string> o{"domain.cells=[20,20,26]", "output.progress_interval=1000"};
+  const CaseParameters p = load_case_file(case_schema(), std::string(DEMVOF_SOURCE_DIR) + "/cases/stirred-tank/flat-baffled.toml", o);
+  auto sim = make_simulation(p, test::scratch_dir("vtk-tank"));
+  sim->add_module(std::make_unique<geometry::TankGeometry>(p));
+  sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));
+  sim->start();
+  const auto& surfaces = sim->state().surfaces;
+  const SurfaceSource *vessel = nullptr, *impeller = nullptr;
+  for (const auto& s : surfaces) (s.name == "vessel" ? vessel : impeller) = &s;
+  ASSERT_NE(vessel, nullptr);
+  ASSERT_NE(impeller, nullptr);
+  const SurfaceView v = vessel->at(0.0);
+  const auto poly = catalyst::surface_polydata(v);
+  EXPECT_EQ(poly->GetNumberOfPolys(), static_cast<vtkIdType>(v.triangles.size() / 3));
+  EXPECT_GT(poly->GetNumberOfPolys(), 500);
+  double b[6];
+  poly->GetBounds(b);
+  EXPECT_NEAR(b[1] - b[0], 0.19, 1e-9);  // the vessel diameter
+  const double omega = p.real("geometry.speed");
+  const double quarter = 0.5 * 3.14159265358979323846 / omega;
+  const SurfaceView rest = impeller->at(0.0), turned = impeller->at(quarter);
+  ASSERT_EQ(rest.points.size(), turned.points.size());
+  ASSERT_GT(rest.points.size(), 30u);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < rest.points.size(); i += 3) {
+    worst = std::max(worst, std::abs(turned.points[i] + rest.points[i + 1]));
+    worst = std::max(worst, std::abs(turned.points[i + 1] - rest.points[i]));
+    worst = std::max(worst, std::abs(turned.points[i + 2] - rest.points[i + 2]));
+  }
+  EXPECT_LT(worst, 1e-12);  // the axis is at the origin in this case
+}
+
+TEST(CatalystData, HistoryHasOnePointPerExecutionAndEverySeries) {
+  const std::vector<double> t{0.0, 0.1, 0.2};
+  const std::map<std::string, std::vector<double>> series{{"rsd", {NAN, 1.2, 0.9}}, {"vortex_depth", {0.0, 0.001, 0.002}}};
+  const auto h = catalyst::history_polydata(t, series);
+  EXPECT_EQ(h->GetNumberOfPoints(), 3);
+  EXPECT_EQ(h->GetNumberOfLines(), 1);
+  EXPECT_EQ(h->GetPoint(2)[0], 0.2);
+  EXPECT_TRUE(std::isnan(h->GetPointData()->GetArray("rsd")->GetTuple1(0)));
+  EXPECT_EQ(h->GetPointData()->GetArray("vortex_depth")->GetTuple1(2), 0.002);
+  EXPECT_EQ(h->GetPointData()->GetArray("time")->GetTuple1(1), 0.1);
 }

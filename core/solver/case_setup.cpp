@@ -9,6 +9,7 @@
 #include "flow/prescribed_flow.hpp"
 #include "coupling/coupling_module.hpp"
 #include "fluid/two_phase_flow.hpp"
+#include "io/catalyst_keys.hpp"
 #include "io/field_writer.hpp"
 #include "io/timeseries_writer.hpp"
 #include "vof/initial_shape.hpp"
@@ -101,6 +102,7 @@ Schema build_schema() {
   FluidParticleCoupling::register_keys(s);
   register_schedule_keys(s);
   register_geometry_keys(s);
+  register_catalyst_keys(s);
   return s;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 // Observers (writers, the Catalyst adaptor, the GUI bridge) subscribe to step events;
 // the solver never calls them by name.
+#include <limits>
+
 #include "solver/module.hpp"
 
 namespace demvof {
@@ -18,6 +20,9 @@ class Observer {
   /// At each output time (including t = 0 and the end).
   virtual void on_output(const Simulation& /*sim*/, const Diagnostics& /*diag*/) {}
   virtual void on_finish(const Simulation& /*sim*/) {}
+  /// A simulated time the observer wants a step to end on (its own output times); the
+  /// simulation cuts its step to reach it. Infinity: none.
+  virtual double next_event_time(const Simulation& /*sim*/) const { return std::numeric_limits<double>::infinity(); }
 };
 
 }  // namespace demvof

@@ -142,8 +142,10 @@ double Simulation::advance_one_step() {
   }
   // Only events still ahead count (a caller stepping without run() emits no output).
   double t_event = control_.end_time;
-  for (double t : {next_output_time(), next_checkpoint_time(), next_change_time()})
-    if (t > state_.time + time_tolerance(t)) t_event = std::min(t_event, t);
+  std::vector<double> events{next_output_time(), next_checkpoint_time(), next_change_time()};
+  for (const auto& o : observers_) events.push_back(o->next_event_time(*this));
+  for (double t : events)
+    if (std::isfinite(t) && t > state_.time + time_tolerance(t)) t_event = std::min(t_event, t);
   bool hits_event = false;
   if (t_event > state_.time && state_.time + dt >= t_event - time_tolerance(t_event)) {
     dt = t_event - state_.time;
@@ -262,7 +264,10 @@ RunResult Simulation::run() {
         ScopedTimer t(timers_, "diagnostics");
         last_diag_ = compute_diagnostics();
       }
-      for (auto& o : observers_) o->on_step(*this, last_diag_);
+      for (auto& o : observers_) {
+        ScopedTimer t(timers_, o->name());
+        o->on_step(*this, last_diag_);
+      }
       if (output_due) emit_output();
       if (state_.time >= next_checkpoint_time() - time_tolerance(next_checkpoint_time())) {
         write_checkpoint("checkpoint.h5");

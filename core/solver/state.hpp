@@ -42,6 +42,18 @@ struct ParticleView {
   std::map<std::string, std::vector<double>> vectors;  ///< name -> 3 * count values
 };
 
+/// A triangle surface for visualisation (the vessel, the impeller at its current angle).
+struct SurfaceView {
+  std::vector<double> points;  ///< 3 per vertex, m
+  std::vector<int> triangles;  ///< 3 vertex indices per triangle
+};
+
+/// A named surface a module publishes; `at(time)` returns it as it stands at that time.
+struct SurfaceSource {
+  std::string name;
+  std::function<SurfaceView(double time)> at;
+};
+
 class FieldRegistry {
  public:
   std::vector<double>& add(const Grid& g, const std::string& name, FieldLocation loc, bool checkpointed = true);
@@ -63,6 +75,8 @@ struct State {
   std::vector<OutputQuantity> outputs;
   /// Filled by a particle module; null when the case has no particles.
   std::function<ParticleView()> particles;
+  /// Solid surfaces for in-situ visualisation (geometry modules add them); not state.
+  std::vector<SurfaceSource> surfaces;
   /// Immersed moving bodies (the rotating impeller) impose their velocity on the
   /// predictor face velocities through these, after the fluid's forces and before its
   /// projection (direct forcing, Fadlun et al. 2000): f(state, dt).

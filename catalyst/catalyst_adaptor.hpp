@@ -1,0 +1,63 @@
+#pragma once
+// The ParaView Catalyst adaptor (legacy vtkCPProcessor API, which runs ParaView 5.11's
+// version-2 Python scripts). An observer of the run: at every catalyst.interval of
+// simulated time it hands the pipelines five channels,
+//   fluid      vtkImageData, every output quantity as cell data, the run's diagnostics
+//              (time, step, vortex depth, level, RSD, volume drift, ...) as field data
+//   particles  vtkPolyData vertices with velocity, diameter, id, band, ...
+//   vessel     the vessel wall and baffles (empty without tank geometry)
+//   impeller   the impeller and shaft turned to the current angle (empty without one)
+//   history    one point per execution with every diagnostic as point data, for charts
+// A channel is built only when a pipeline asks for it.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "case/schema.hpp"
+#include "solver/observer.hpp"
+
+namespace demvof::catalyst {
+
+struct CatalystSettings {
+  std::vector<std::string> scripts;  ///< pipeline scripts (absolute paths), run in this order
+  double interval = 0.1;             ///< simulated seconds between executions
+  std::string live_url;              ///< HOST:PORT of a ParaView GUI (Catalyst > Connect); empty: none
+  std::string out_dir;               ///< images/, extracts/ and a user script's relative paths go here
+  int image_width = 1280, image_height = 720;
+  double extract_interval = 0.0;     ///< built-in pipelines: VTK extracts every that many s (0: none)
+  bool movie = false;                ///< assemble MP4s with ffmpeg at the end
+  bool renders = false;              ///< some pipeline draws images (needs an X display)
+};
+
+/// Folder of the built-in pipeline scripts: $DEMVOF_PIPELINES, else the source tree's.
+std::string pipeline_dir();
+
+/// Settings of a run from its [catalyst] keys and the command line: `images` runs the
+/// case's pipelines and scripts, `extra_scripts` are added, `live_url` adds the live link.
+CatalystSettings make_settings(const CaseParameters& p, bool images, const std::string& live_url,
+                               const std::vector<std::string>& extra_scripts, const std::string& out_dir);
+
+class CatalystAdaptor : public Observer {
+ public:
+  explicit CatalystAdaptor(CatalystSettings settings);
+  ~CatalystAdaptor() override;
+  std::string name() const override { return "catalyst"; }
+  void on_start(const Simulation& sim) override;
+  void on_step(const Simulation& sim, const Diagnostics& diag) override;
+  void on_finish(const Simulation& sim) override;
+  double next_event_time(const Simulation& sim) const override;
+
+  /// Executions so far (the initial state counts).
+  long executions() const { return executions_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  CatalystSettings settings_;
+  double next_time_ = 0.0;
+  long executions_ = 0;
+  /// Hands the channels to the pipelines; false when one of them failed.
+  bool execute(const Simulation& sim, const Diagnostics& diag);
+};
+
+}  // namespace demvof::catalyst

@@ -1,0 +1,170 @@
+# Shared pieces of demvof's built-in Catalyst pipelines (not a pipeline itself): the
+# run's settings, the channel producers, a styled render view, the vessel, impeller
+# and particles, the time label and VTK extracts. The adaptor passes its settings in
+# the environment variable DEMVOF_CATALYST (JSON); outside a run, defaults apply.
+import json
+import math
+import os
+
+import paraview
+from paraview.simple import *
+
+# the pipelines place their own cameras: no automatic reset at the first render
+paraview.simple._DisableFirstRenderCameraReset()
+
+SETTINGS = {"image_width": 1280, "image_height": 720, "extract_interval": 0.0, "interval": 0.1, "live_url": "",
+            "case": "demvof", "out_dir": "."}
+SETTINGS.update(json.loads(os.environ.get("DEMVOF_CATALYST", "{}")))
+SIZE = [int(SETTINGS["image_width"]), int(SETTINGS["image_height"])]
+IMAGE_DIR = os.path.join(SETTINGS["out_dir"], "images")
+EXTRACT_DIR = os.path.join(SETTINGS["out_dir"], "extracts")
+
+# initial height bands of the particles (DEM insertion): bottom, middle, top
+BAND_COLOURS = [0, 0.0, 0.0, 0.85,  # blue
+                1, 0.95, 0.75, 0.0,  # yellow
+                2, 0.85, 0.1, 0.1]   # red
+
+
+def producer(name):
+    """The channel `name` of the run (fluid, particles, vessel, impeller, history)."""
+    return TrivialProducer(registrationName=name)
+
+
+def render_view():
+    v = CreateView("RenderView")
+    v.ViewSize = SIZE
+    v.Background = [1.0, 1.0, 1.0]
+    try:
+        v.UseColorPaletteForBackground = 0
+    except AttributeError:
+        pass
+    v.OrientationAxesVisibility = 1
+    return v
+
+
+def show_vessel(view, vessel, impeller):
+    d = Show(vessel, view)
+    d.Representation = "Surface"
+    d.DiffuseColor = [0.7, 0.7, 0.75]
+    d.AmbientColor = [0.7, 0.7, 0.75]
+    d.Opacity = 0.2
+    d.ColorArrayName = ["POINTS", ""]
+    d = Show(impeller, view)
+    d.Representation = "Surface"
+    d.DiffuseColor = [0.35, 0.35, 0.4]
+    d.ColorArrayName = ["POINTS", ""]
+
+
+def show_outline(view, fluid):
+    """The domain's edges, for scale."""
+    d = Show(Outline(registrationName="domain_outline_%d" % id(view), Input=fluid), view)
+    d.DiffuseColor = [0.3, 0.3, 0.3]
+    d.AmbientColor = [0.3, 0.3, 0.3]
+    d.ColorArrayName = ["POINTS", ""]
+
+
+def show_particles(view, particles):
+    """Particles as spheres of their own diameter (opaque glyphs, so that they show
+    through a translucent free surface), coloured by initial band."""
+    spheres = Glyph(registrationName="particle_spheres_%d" % id(view), Input=particles, GlyphType="Sphere")
+    spheres.GlyphType.ThetaResolution = 12
+    spheres.GlyphType.PhiResolution = 8
+    spheres.GlyphType.Radius = 0.5  # unit diameter, scaled by each particle's
+    spheres.OrientationArray = ["POINTS", "No orientation array"]
+    spheres.ScaleArray = ["POINTS", "diameter"]
+    spheres.ScaleFactor = 1.0
+    spheres.GlyphMode = "All Points"
+    d = Show(spheres, view)
+    ColorBy(d, ("POINTS", "band"))
+    lut = GetColorTransferFunction("band")
+    lut.InterpretValuesAsCategories = 1
+    lut.Annotations = ["0", "bottom", "1", "middle", "2", "top"]
+    lut.IndexedColors = [c for i in range(3) for c in BAND_COLOURS[4 * i + 1:4 * i + 4]]
+    d.Specular = 0.3
+    d.SetScalarBarVisibility(view, False)
+    return d
+
+
+def time_label(view):
+    t = Text(registrationName="time_label")
+    d = Show(t, view)
+    d.WindowLocation = "Upper Left Corner"
+    d.FontSize = 22
+    d.Color = [0.1, 0.1, 0.1]
+    return t
+
+
+def set_time_label(label, info):
+    label.Text = "%s   t = %.3f s   step %d" % (SETTINGS["case"], info.time, info.timestep)
+
+
+def place_camera(view, b, direction, up, distance=2.6, parallel=False):
+    """Look at the box b (xmin, xmax, ymin, ymax, zmin, zmax) from `direction` (towards the
+    camera), `distance` times its largest side away."""
+    c = [0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5])]
+    span = max(b[1] - b[0], b[3] - b[2], b[5] - b[4])
+    n = math.sqrt(sum(x * x for x in direction))
+    view.CameraFocalPoint = c
+    view.CameraPosition = [c[i] + distance * span * direction[i] / n for i in range(3)]
+    view.CameraViewUp = up
+    view.CameraViewAngle = 30.0
+    view.CameraParallelProjection = 1 if parallel else 0
+    return c, span
+
+
+def field_value(source, name, default):
+    """A diagnostic the adaptor attached to the fluid grid as field data."""
+    from paraview import servermanager
+    a = source.FieldData.GetArray(name)
+    return a.GetRange()[0] if a is not None else default
+
+
+def union_bounds(sources, fallback):
+    """Bounds of everything the sources hold (empty ones skipped), else `fallback`'s."""
+    lo, hi = [float("inf")] * 3, [-float("inf")] * 3
+    for src in sources:
+        src.UpdatePipeline()
+        info = src.GetDataInformation()
+        if info.GetNumberOfPoints() == 0:
+            continue
+        b = info.GetBounds()
+        for d in range(3):
+            lo[d], hi[d] = min(lo[d], b[2 * d]), max(hi[d], b[2 * d + 1])
+    if lo[0] > hi[0]:
+        return bounds(fallback)
+    return [lo[0], hi[0], lo[1], hi[1], lo[2], hi[2]]
+
+
+def bounds(source):
+    source.UpdatePipeline()
+    return source.GetDataInformation().GetBounds()
+
+
+def extract_due(info):
+    """True at the executions that fall on the extract interval."""
+    every = float(SETTINGS["extract_interval"])
+    if every <= 0.0:
+        return False
+    n = round(info.time / every)
+    return abs(info.time - n * every) <= 0.5 * float(SETTINGS["interval"]) * (1 - 1e-9)
+
+
+def save_extract(name, source, info, ext):
+    os.makedirs(EXTRACT_DIR, exist_ok=True)
+    SaveData(os.path.join(EXTRACT_DIR, "%s_%06d.%s" % (name, info.timestep, ext)), proxy=source)
+
+
+def png_extractor(view, name):
+    e = CreateExtractor("PNG", view, registrationName=name)
+    e.Trigger = "TimeStep"
+    e.Writer.FileName = name + "_{timestep:06d}.png"
+    e.Writer.ImageResolution = SIZE
+    return e
+
+
+def options():
+    from paraview import catalyst
+    o = catalyst.Options()
+    o.GlobalTrigger = "TimeStep"
+    o.ExtractsOutputDirectory = IMAGE_DIR
+    return o
