@@ -107,11 +107,7 @@ nlohmann::json fluid_run(const std::string& name, const std::string& text, int s
                                              : load_case_file(case_schema(), case_file, overrides);
   const std::string scratch = (std::filesystem::temp_directory_path() / "demvof-bench").string();
   auto sim = make_simulation(p, scratch);
-  if (p.string("geometry.vessel") != "none") {
-    sim->add_module(std::make_unique<geometry::TankGeometry>(p));
-    if (p.string("geometry.impeller") != "none" && p.real("geometry.speed") > 0.0)
-      sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));
-  }
+  add_geometry_modules(*sim, p);
   Simulation& s = *sim;
   s.start();
   const TwoPhaseFlow* fluid = nullptr;
@@ -255,8 +251,9 @@ std::vector<nlohmann::json> bench_stirred_tank(const std::string& cases_dir, int
 }  // namespace
 
 int run_bench(const BenchOptions& o) {
+  if (o.name == "catalyst") return run_catalyst_bench(o);
   if (o.name != "vof" && o.name != "dem" && o.name != "fluid" && o.name != "pressure" && o.name != "stirred-tank") {
-    std::fprintf(stderr, "demvof: error: unknown benchmark '%s' (known: vof, dem, fluid, pressure, stirred-tank)\n",
+    std::fprintf(stderr, "demvof: error: unknown benchmark '%s' (known: vof, dem, fluid, pressure, stirred-tank, catalyst)\n",
                  o.name.c_str());
     return kExitBadInput;
   }

@@ -41,6 +41,13 @@ void report_modules(const Simulation& sim) {
 
 }  // namespace
 
+void add_geometry_modules(Simulation& sim, const CaseParameters& p) {
+  if (p.string("geometry.vessel") == "none") return;
+  sim.add_module(std::make_unique<geometry::TankGeometry>(p));
+  if (p.string("geometry.impeller") != "none" && p.real("geometry.speed") > 0.0)
+    sim.add_module(std::make_unique<geometry::RotatingImpeller>(p));
+}
+
 int run_case(const RunOptions& o) {
   set_threads(o.threads);
   const bool catalyst = o.images || !o.live_url.empty() || !o.catalyst_scripts.empty();
@@ -57,12 +64,7 @@ int run_case(const RunOptions& o) {
     const CaseParameters p = load_case_file(case_schema(), o.case_file, o.overrides);
     const std::string out = o.out_dir.empty() ? "results/" + p.string("case.name") : o.out_dir;
     sim = make_simulation(p, out);
-    // tank parts close the fluid's faces (the geometry library sits above core)
-    if (p.string("geometry.vessel") != "none") {
-      sim->add_module(std::make_unique<geometry::TankGeometry>(p));
-      if (p.string("geometry.impeller") != "none" && p.real("geometry.speed") > 0.0)
-        sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));
-    }
+    add_geometry_modules(*sim, p);
 #ifdef DEMVOF_HAVE_CATALYST
     if (catalyst) {
       auto settings = catalyst::make_settings(p, o.images, o.live_url, o.catalyst_scripts, out);

@@ -4,6 +4,11 @@
 #include <string>
 #include <vector>
 
+namespace demvof {
+class Simulation;
+class CaseParameters;
+}  // namespace demvof
+
 namespace demvof::app {
 
 constexpr int kExitOk = 0;
@@ -37,8 +42,16 @@ struct BenchOptions {
   long particles = 50000;
   std::string phase = "both";  ///< dem: dilute, bed or both
   bool cells_set = false, steps_set = false;  ///< given on the command line
-  double end_time = 0.25;      ///< fluid: simulated end of the dam break
+  double end_time = 0.25;      ///< fluid: simulated end of the dam break; catalyst: of the case
+  bool end_set = false;
+  std::string case_file;       ///< catalyst: the case (default cases/demo.toml)
 };
 int run_bench(const BenchOptions& o);
+/// `demvof bench catalyst`: the wall time Catalyst adds to a case (the demo by default).
+int run_catalyst_bench(const BenchOptions& o);
+
+/// The tank parts of a case (the geometry library sits above core): the fixed solid and,
+/// when it turns, the impeller as an immersed boundary.
+void add_geometry_modules(Simulation& sim, const CaseParameters& p);
 
 }  // namespace demvof::app

@@ -26,6 +26,7 @@
 #include "catalyst/movie.hpp"
 #include "catalyst/state_to_vtk.hpp"
 #include "common/error.hpp"
+#include "common/timer.hpp"
 #include "io/catalyst_keys.hpp"
 #include "solver/simulation.hpp"
 
@@ -100,6 +101,7 @@ struct CatalystAdaptor::Impl {
   // history channel: one row per execution
   std::vector<double> times;
   std::map<std::string, std::vector<double>> series;
+  double build_seconds = 0.0, pipeline_seconds = 0.0;  // VTK data from the state; the pipelines
 };
 
 CatalystAdaptor::CatalystAdaptor(CatalystSettings settings) : impl_(std::make_unique<Impl>()), settings_(std::move(settings)) {}
@@ -160,6 +162,9 @@ void CatalystAdaptor::on_finish(const Simulation& sim) {
   impl_->processor = nullptr;
   std::fprintf(stderr, "catalyst: %ld executions of %zu pipeline(s), output in %s\n", executions_, settings_.scripts.size(),
                settings_.out_dir.c_str());
+  std::fprintf(stderr, "catalyst: per execution %.3f s building the VTK data, %.3f s in the pipelines\n",
+               impl_->build_seconds / static_cast<double>(std::max(1L, executions_)),
+               impl_->pipeline_seconds / static_cast<double>(std::max(1L, executions_)));
   if (settings_.movie)
     for (const auto& m : assemble_movies(settings_.out_dir + "/images", settings_.out_dir + "/movies", 10.0))
       std::fprintf(stderr, "catalyst: movie %s\n", m.c_str());
@@ -180,6 +185,7 @@ bool CatalystAdaptor::execute(const Simulation& sim, const Diagnostics& diag) {
   const int wanted = impl_->processor->RequestDataDescription(desc);
   if (wanted == 0) return true;
 
+  const auto t_build = Clock::now();
   auto needed = [&](const char* c) { return desc->GetInputDescriptionByName(c)->GetIfGridIsNecessary(); };
   if (needed("fluid")) {
     auto img = fluid_grid(state);
@@ -203,7 +209,11 @@ bool CatalystAdaptor::execute(const Simulation& sim, const Diagnostics& diag) {
     desc->GetInputDescriptionByName(c)->SetGrid(surface_polydata(s));
   }
   if (needed("history")) desc->GetInputDescriptionByName("history")->SetGrid(history_polydata(impl_->times, impl_->series));
-  return impl_->processor->CoProcess(desc) != 0;
+  const auto t_run = Clock::now();
+  impl_->build_seconds += std::chrono::duration<double>(t_run - t_build).count();
+  const bool ok = impl_->processor->CoProcess(desc) != 0;
+  impl_->pipeline_seconds += seconds_since(t_run);
+  return ok;
 }
 
 }  // namespace demvof::catalyst

@@ -6,6 +6,8 @@
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 
+#include <algorithm>
+
 namespace demvof::catalyst {
 
 namespace {
@@ -19,6 +21,25 @@ vtkSmartPointer<vtkDoubleArray> make_array(const std::string& name, int componen
 }
 }  // namespace
 
+std::vector<double> cell_to_point(const Grid& g, const std::vector<double>& c) {
+  const int nx = g.nx(), ny = g.ny(), nz = g.nz();
+  const long px = nx + 1, py = ny + 1, pz = nz + 1;
+  std::vector<double> p(static_cast<std::size_t>(px * py * pz));
+#pragma omp parallel for schedule(static)
+  for (long k = 0; k < pz; ++k)
+    for (long j = 0; j < py; ++j)
+      for (long i = 0; i < px; ++i) {
+        double sum = 0.0;
+        int n = 0;
+        for (long kk = std::max(0L, k - 1); kk <= std::min<long>(nz - 1, k); ++kk)
+          for (long jj = std::max(0L, j - 1); jj <= std::min<long>(ny - 1, j); ++jj)
+            for (long ii = std::max(0L, i - 1); ii <= std::min<long>(nx - 1, i); ++ii, ++n)
+              sum += c[static_cast<std::size_t>(ii + nx * (jj + ny * kk))];
+        p[static_cast<std::size_t>(i + px * (j + py * k))] = sum / n;
+      }
+  return p;
+}
+
 vtkSmartPointer<vtkImageData> fluid_grid(const State& state) {
   const Grid& g = state.grid;
   auto img = vtkSmartPointer<vtkImageData>::New();
@@ -29,6 +50,7 @@ vtkSmartPointer<vtkImageData> fluid_grid(const State& state) {
   for (const auto& q : state.outputs) {
     q.compute(buf);
     img->GetCellData()->AddArray(make_array(q.name, q.components, buf));
+    if (q.name == "alpha") img->GetPointData()->AddArray(make_array("alpha", 1, cell_to_point(g, buf)));
   }
   return img;
 }

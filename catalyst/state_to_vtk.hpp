@@ -15,8 +15,13 @@
 namespace demvof::catalyst {
 
 /// One cell array per output quantity (1 or 3 components), in VTK's cell order
-/// (x fastest), which is the order of OutputQuantity::compute.
+/// (x fastest), which is the order of OutputQuantity::compute; alpha also as point data
+/// (cell_to_point), so that pipelines contour it without a filter of their own.
 vtkSmartPointer<vtkImageData> fluid_grid(const State& state);
+
+/// Point values of a cell field (nx*ny*nz, x fastest): each point the mean of the cells
+/// that share it, as ParaView's Cell Data to Point Data computes it on an image.
+std::vector<double> cell_to_point(const Grid& g, const std::vector<double>& cells);
 
 /// One vertex per particle, with each scalar and vector attribute as point data.
 vtkSmartPointer<vtkPolyData> particle_points(const ParticleView& particles);

@@ -23,6 +23,15 @@ void TankGeometry::setup(State& state) {
   voxels_ = voxelize_tank(parts_, state.grid, static_cast<int>(params_.integer("geometry.subsamples")), !rotating);
   voxelise_seconds_ = seconds_since(t0);
   classify(state.grid);
+  // the share of each cell open to the fluid (exact volumes), for output and pipelines
+  state.outputs.push_back({"open_fraction", 1, [this, &state](std::vector<double>& out) {
+    const Grid& g = state.grid;
+    out.resize(static_cast<std::size_t>(g.cell_count()));
+    std::size_t m = 0;
+    for (int k = 0; k < g.nz(); ++k)
+      for (int j = 0; j < g.ny(); ++j)
+        for (int i = 0; i < g.nx(); ++i) out[m++] = 1.0 - voxels_.solid[static_cast<std::size_t>(g.index(i, j, k))];
+  }});
   // for in-situ visualisation: the vessel wall with its baffles, and a fixed impeller
   auto vessel = std::make_shared<SurfaceView>(surface_view({&parts_.interior, &parts_.baffle_mesh}));
   state.surfaces.push_back({"vessel", [vessel](double) { return *vessel; }});

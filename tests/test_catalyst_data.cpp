@@ -85,6 +85,30 @@ TEST(CatalystData, TankPublishesItsVesselAndTheImpellerAtItsCurrentAngle) {
     worst = std::max(worst, std::abs(turned.points[i + 2] - rest.points[i + 2]));
   }
   EXPECT_LT(worst, 1e-12);  // the axis is at the origin in this case
+  // the grid carries the cells' open share: 0 in the solid, 1 in the open liquid
+  const auto img = catalyst::fluid_grid(sim->state());
+  vtkDataArray* open = img->GetCellData()->GetArray("open_fraction");
+  ASSERT_NE(open, nullptr);
+  double r[2];
+  open->GetRange(r);
+  EXPECT_EQ(r[0], 0.0);
+  EXPECT_EQ(r[1], 1.0);
+  ASSERT_NE(img->GetPointData()->GetArray("alpha"), nullptr);
+}
+
+TEST(CatalystData, PointAlphaIsTheMeanOfTheCellsSharingThePoint) {
+  // 2 x 2 x 1 cells 0, 1, 2, 3: the centre point line (1, 1, k) sees all four (mean 1.5),
+  // a corner one cell, an edge midpoint two
+  Grid g({2, 2, 1}, 1.0, Vec3::Zero(), {BoundaryKind::wall, BoundaryKind::wall, BoundaryKind::wall}, 2);
+  const auto p = catalyst::cell_to_point(g, {0.0, 1.0, 2.0, 3.0});
+  ASSERT_EQ(p.size(), 18u);
+  auto at = [&](int i, int j, int k) { return p[static_cast<std::size_t>(i + 3 * (j + 3 * k))]; };
+  EXPECT_EQ(at(1, 1, 0), 1.5);
+  EXPECT_EQ(at(1, 1, 1), 1.5);
+  EXPECT_EQ(at(0, 0, 0), 0.0);
+  EXPECT_EQ(at(2, 2, 1), 3.0);
+  EXPECT_EQ(at(1, 0, 0), 0.5);
+  EXPECT_EQ(at(2, 1, 0), 2.0);
 }
 
 TEST(CatalystData, HistoryHasOnePointPerExecutionAndEverySeries) {

@@ -41,6 +41,9 @@ def catalyst_execute(info):
     if history.GetDataInformation().GetNumberOfPoints() < 2:
         chosen = []  # a line needs two points
     line.SeriesVisibility = [n for n, _ in chosen]
+    shown = [n for n, _ in chosen]
+    chart.LeftAxisTitle = "RSD" if "rsd" in shown else ("liquid volume drift" if "liquid_volume_drift" in shown else "")
+    chart.RightAxisTitle = "vortex depth (mm)" if "vortex_depth_mm" in shown else ""
     corner = []
     for n, c in chosen:
         corner += [n, c]

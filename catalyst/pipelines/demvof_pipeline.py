@@ -39,6 +39,9 @@ def render_view():
     except AttributeError:
         pass
     v.OrientationAxesVisibility = 1
+    # Mesa's software rasteriser: depth peeling doubles a frame with two translucent
+    # surfaces (measured 0.26 -> 0.14 s at 1280 x 720); sorted blending looks the same here
+    v.DepthPeeling = 0
     return v
 
 
@@ -159,6 +162,7 @@ def png_extractor(view, name):
     e.Trigger = "TimeStep"
     e.Writer.FileName = name + "_{timestep:06d}.png"
     e.Writer.ImageResolution = SIZE
+    e.Writer.Format.CompressionLevel = "1"  # fast deflate: the images are flat-shaded, they barely grow
     return e
 
 

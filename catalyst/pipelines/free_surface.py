@@ -14,10 +14,8 @@ particles = dp.producer("particles")
 vessel = dp.producer("vessel")
 impeller = dp.producer("impeller")
 
-point_data = CellDatatoPointData(registrationName="fs_point_data", Input=fluid)
-point_data.CellDataArraytoprocess = ["alpha"]
-surface = Contour(registrationName="free_surface", Input=point_data)
-surface.ContourBy = ["POINTS", "alpha"]
+surface = Contour(registrationName="free_surface", Input=fluid)
+surface.ContourBy = ["POINTS", "alpha"]  # the adaptor sends alpha at the points too
 surface.Isosurfaces = [0.5]
 surface.ComputeScalars = 0
 

@@ -11,8 +11,12 @@ from paraview.simple import *
 
 fluid = dp.producer("fluid")
 
-point_data = CellDatatoPointData(registrationName="ms_point_data", Input=fluid)
-point_data.CellDataArraytoprocess = ["alpha", "velocity"]
+# only the two cell layers around the mid-plane are converted and cut (cheap on any grid)
+slab = ExtractSubset(registrationName="mid_slab", Input=fluid)
+point_data = CellDatatoPointData(registrationName="ms_point_data", Input=slab)
+point_data.ProcessAllArrays = 0
+point_data.CellDataArraytoprocess = ["velocity"]
+point_data.PassCellData = 0
 plane = Slice(registrationName="mid_plane", Input=point_data)
 plane.SliceType = "Plane"
 plane.SliceType.Normal = [0.0, 1.0, 0.0]
@@ -58,6 +62,9 @@ def catalyst_execute(info):
     dp.set_time_label(label, info)
     b = dp.bounds(fluid)
     if not _placed:
+        e = fluid.GetDataInformation().GetExtent()
+        mid = (e[2] + e[3]) // 2
+        slab.VOI = [e[0], e[1], max(e[2], mid - 1), min(e[3], mid + 1), e[4], e[5]]
         plane.SliceType.Origin = [0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5])]
         dp.place_camera(view, b, [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], parallel=True)
         view.CameraParallelScale = 0.55 * max(b[5] - b[4], (b[1] - b[0]) * SIZE_RATIO)

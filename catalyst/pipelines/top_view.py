@@ -12,10 +12,8 @@ fluid = dp.producer("fluid")
 vessel = dp.producer("vessel")
 impeller = dp.producer("impeller")
 
-point_data = CellDatatoPointData(registrationName="tv_point_data", Input=fluid)
-point_data.CellDataArraytoprocess = ["alpha"]
-surface = Contour(registrationName="top_surface", Input=point_data)
-surface.ContourBy = ["POINTS", "alpha"]
+surface = Contour(registrationName="top_surface", Input=fluid)
+surface.ContourBy = ["POINTS", "alpha"]  # the adaptor sends alpha at the points too
 surface.Isosurfaces = [0.5]
 surface.ComputeScalars = 0
 height = Calculator(registrationName="surface_height", Input=surface)
