@@ -1,9 +1,9 @@
 // `demvof bench catalyst`: what in-situ images cost. The case (the demo by default) runs
 // to --end three times in one process: without Catalyst, with its [catalyst] pipelines
-// writing images every catalyst.interval, and without again; the overhead is the
-// Catalyst run's extra wall time over the mean of the two plain runs. The one-time start
-// (Python, ParaView's modules, the first render) is reported apart from the steady cost
-// per execution, which is what a long run pays.
+// writing images every catalyst.interval, and without again. The overhead is the time
+// loop's extra wall time over the mean of the two plain loops: what a long run pays.
+// The one-time start (Python, ParaView's modules, the first images) and the drain of the
+// last images at the end are reported apart. Movies are not made.
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -38,7 +38,7 @@ int run_catalyst_bench(const BenchOptions& o) {
   std::unique_ptr<catalyst::VirtualDisplay> display;
 
   struct Timing {
-    double wall = 0.0, start = 0.0, catalyst = 0.0;
+    double wall = 0.0, start = 0.0, loop = 0.0;  // all; set-up and first execution; the time loop
     long steps = 0, executions = 0;
   };
   auto timed_run = [&](bool with_catalyst, const std::string& out) {
@@ -49,6 +49,7 @@ int run_catalyst_bench(const BenchOptions& o) {
     catalyst::CatalystAdaptor* adaptor = nullptr;
     if (with_catalyst) {
       auto settings = catalyst::make_settings(p, true, "", {}, out);
+      settings.movie = false;  // ffmpeg's time is not the adaptor's
       std::filesystem::create_directories(out);
       if (!display) display = catalyst::VirtualDisplay::start_if_needed(out + "/xvfb.log");
       auto a = std::make_unique<catalyst::CatalystAdaptor>(std::move(settings));
@@ -60,8 +61,8 @@ int run_catalyst_bench(const BenchOptions& o) {
     sim->run();
     r.wall = seconds_since(t0);
     r.steps = sim->steps_this_run();
-    for (const auto& [name, e] : sim->timers().entries())
-      if (name == "catalyst") r.catalyst = e.seconds;
+    // the loop: from the first step to the last, without the drain of the last images
+    r.loop = r.wall - r.start - (adaptor ? adaptor->finish_seconds() : 0.0);
     if (adaptor) r.executions = adaptor->executions();
     return r;
   };
@@ -70,37 +71,39 @@ int run_catalyst_bench(const BenchOptions& o) {
   const Timing a = timed_run(false, scratch + "/plain-1");
   const Timing c = timed_run(true, scratch + "/catalyst");
   const Timing b = timed_run(false, scratch + "/plain-2");
-  const double plain = 0.5 * (a.wall + b.wall), plain_start = 0.5 * (a.start + b.start);
-  // steady: executions after the first (which sim->start() runs, with the one-time costs)
-  const double per_execution = c.executions > 1 ? c.catalyst / static_cast<double>(c.executions - 1) : 0.0;
-  const double steady_run = plain - plain_start;
-  const double sim_time = end - 0.0;
+  const double plain = 0.5 * (a.wall + b.wall), plain_start = 0.5 * (a.start + b.start), plain_loop = 0.5 * (a.loop + b.loop);
   nlohmann::json j;
   j["name"] = "catalyst";
   j["case"] = case_file;
-  j["simulated_s"] = sim_time;
+  j["simulated_s"] = end;
   j["threads"] = max_threads();
   j["interval_s"] = p.real("catalyst.interval");
   j["pipelines"] = p.string_list("catalyst.pipelines");
   j["executions"] = c.executions;
   j["wall_plain_s"] = {a.wall, b.wall};
   j["wall_catalyst_s"] = c.wall;
+  j["loop_plain_s"] = {a.loop, b.loop};
+  j["loop_catalyst_s"] = c.loop;
+  // what a long run pays: the time loop with images against the loop without
+  j["overhead_loop"] = (c.loop - plain_loop) / plain_loop;
   j["overhead_total"] = (c.wall - plain) / plain;
   j["catalyst_start_s"] = c.start - plain_start;
-  j["seconds_per_execution"] = per_execution;
-  j["plain_seconds_per_interval"] = steady_run / sim_time * p.real("catalyst.interval");
-  j["overhead_steady"] = per_execution / (steady_run / sim_time * p.real("catalyst.interval"));
-  j["sim_s_per_wall_h_plain"] = sim_time / steady_run * 3600.0;
+  j["catalyst_finish_s"] = c.wall - c.start - c.loop;
+  j["plain_seconds_per_interval"] = plain_loop / end * p.real("catalyst.interval");
+  j["sim_s_per_wall_h_plain"] = end / plain_loop * 3600.0;
+  j["sim_s_per_wall_h_catalyst"] = end / c.loop * 3600.0;
   if (o.json) {
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("plain runs %.2f s and %.2f s, with Catalyst %.2f s (%ld executions of %zu pipelines)\n", a.wall, b.wall,
                 c.wall, c.executions, p.string_list("catalyst.pipelines").size());
-    std::printf("overhead: total %+.1f %% (incl. %.2f s one-time start); steady %.3f s per execution = %.1f %% of the %.3f s "
-                "the run takes per %g s interval\n",
-                100.0 * j["overhead_total"].get<double>(), j["catalyst_start_s"].get<double>(), per_execution,
-                100.0 * j["overhead_steady"].get<double>(), j["plain_seconds_per_interval"].get<double>(),
-                p.real("catalyst.interval"));
+    std::printf("time loop: plain %.2f s and %.2f s, with Catalyst %.2f s: overhead %+.1f %% (%.3g against %.3g simulated s "
+                "per wall hour)\n",
+                a.loop, b.loop, c.loop, 100.0 * j["overhead_loop"].get<double>(), j["sim_s_per_wall_h_catalyst"].get<double>(),
+                j["sim_s_per_wall_h_plain"].get<double>());
+    std::printf("whole run: overhead %+.1f %%, of it %.2f s one-time start (Python, ParaView, first images) and %.2f s for "
+                "the last images at the end\n",
+                100.0 * j["overhead_total"].get<double>(), j["catalyst_start_s"].get<double>(), j["catalyst_finish_s"].get<double>());
   }
   return kExitOk;
 #endif

@@ -1,9 +1,5 @@
 #include "catalyst/catalyst_adaptor.hpp"
 
-#include <vtkCPDataDescription.h>
-#include <vtkCPInputDataDescription.h>
-#include <vtkCPProcessor.h>
-#include <vtkCPPythonPipeline.h>
 #include <vtkCellArray.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
@@ -24,6 +20,7 @@
 
 #include "case/schema.hpp"
 #include "catalyst/movie.hpp"
+#include "catalyst/pipeline_runner.hpp"
 #include "catalyst/state_to_vtk.hpp"
 #include "common/error.hpp"
 #include "common/timer.hpp"
@@ -39,8 +36,6 @@ namespace demvof::catalyst {
 namespace fs = std::filesystem;
 
 namespace {
-
-const char* kChannels[] = {"fluid", "particles", "vessel", "impeller", "history"};
 
 vtkSmartPointer<vtkDoubleArray> scalar(const std::string& name, double v) {
   auto a = vtkSmartPointer<vtkDoubleArray>::New();
@@ -93,22 +88,21 @@ CatalystSettings make_settings(const CaseParameters& p, bool images, const std::
   }
   s.renders = !s.scripts.empty();
   if (!live_url.empty()) s.scripts.push_back(builtin("live"));
+  s.asynchronous = live_url.empty();
   return s;
 }
 
 struct CatalystAdaptor::Impl {
-  vtkSmartPointer<vtkCPProcessor> processor;
+  std::unique_ptr<PipelineRunner> runner;
   // history channel: one row per execution
   std::vector<double> times;
   std::map<std::string, std::vector<double>> series;
-  double build_seconds = 0.0, pipeline_seconds = 0.0;  // VTK data from the state; the pipelines
+  double build_seconds = 0.0;  // VTK data from the state, on the simulation's thread
 };
 
 CatalystAdaptor::CatalystAdaptor(CatalystSettings settings) : impl_(std::make_unique<Impl>()), settings_(std::move(settings)) {}
 
-CatalystAdaptor::~CatalystAdaptor() {
-  if (impl_->processor) impl_->processor->Finalize();
-}
+CatalystAdaptor::~CatalystAdaptor() = default;
 
 void CatalystAdaptor::on_start(const Simulation& sim) {
   fs::create_directories(settings_.out_dir);
@@ -117,22 +111,18 @@ void CatalystAdaptor::on_start(const Simulation& sim) {
   o.precision(17);
   o << "{\"image_width\": " << settings_.image_width << ", \"image_height\": " << settings_.image_height
     << ", \"extract_interval\": " << settings_.extract_interval << ", \"interval\": " << settings_.interval
-    << ", \"out_dir\": \"" << settings_.out_dir << "\", \"live_url\": \"" << settings_.live_url << "\", \"case\": \"" << sim.parameters().string("case.name") << "\"}";
+    << ", \"out_dir\": \"" << settings_.out_dir << "\", \"live_url\": \"" << settings_.live_url << "\", \"case\": \""
+    << sim.parameters().string("case.name") << "\"}";
   setenv("DEMVOF_CATALYST", o.str().c_str(), 1);
   // ParaView's warnings (time-step notes of the producers, string-formatter notes) would
   // bury the run's own lines; errors, Python tracebacks included, still print
   if (!std::getenv("DEMVOF_CATALYST_VERBOSE")) vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_ERROR);
-  impl_->processor = vtkSmartPointer<vtkCPProcessor>::New();
-  // relative output paths of every script (a saved state's "datasets/") land in the run folder
-  if (!impl_->processor->Initialize(settings_.out_dir.c_str())) throw IoError("Catalyst failed to initialise");
-  for (const auto& script : settings_.scripts) {
-    auto pipeline = vtkCPPythonPipeline::CreateAndInitializePipeline(script.c_str(), 2);
-    if (!pipeline) throw InputError(script, 0, "catalyst.scripts", "Catalyst could not load this pipeline script (its Python error is printed above)");
-    impl_->processor->AddPipeline(pipeline);
-  }
+  impl_->runner = std::make_unique<PipelineRunner>(settings_.scripts, settings_.out_dir);
   next_time_ = sim.state().time;
-  // a script that does not load (or fails on the first data) stops the run before it starts
-  if (!execute(sim, sim.compute_diagnostics())) {
+  // a script that fails on the first data stops the run before it starts
+  if (!execute(sim, sim.compute_diagnostics(), true)) {
+    impl_->runner->stop();
+    impl_->runner = nullptr;
     std::string names;
     for (const auto& f : settings_.scripts) names += (names.empty() ? "" : ", ") + f;
     throw InputError(names, 0, "", "a Catalyst pipeline failed on the initial state (its Python error is printed above, with the file and line)");
@@ -143,35 +133,48 @@ double CatalystAdaptor::next_event_time(const Simulation& /*sim*/) const { retur
 
 void CatalystAdaptor::on_step(const Simulation& sim, const Diagnostics& /*diag*/) {
   const double t = sim.state().time;
-  if (!impl_->processor || t < next_time_ - 1e-12 * std::max(1.0, std::abs(next_time_))) return;
-  if (!execute(sim, sim.compute_diagnostics())) {
-    // the simulation is worth more than its pictures: stop Catalyst, keep running
-    std::fprintf(stderr, "catalyst: a pipeline failed at t = %.6g s (error above); in-situ output stops, the run goes on\n", t);
-    impl_->processor->Finalize();
-    impl_->processor = nullptr;
-    next_time_ = std::numeric_limits<double>::infinity();
-  }
+  if (!impl_->runner || t < next_time_ - 1e-12 * std::max(1.0, std::abs(next_time_))) return;
+  if (!execute(sim, sim.compute_diagnostics(), !settings_.asynchronous)) stop_after_failure(t);
+}
+
+void CatalystAdaptor::stop_after_failure(double t) {
+  // the simulation is worth more than its pictures: stop Catalyst, keep running
+  std::fprintf(stderr, "catalyst: a pipeline failed by t = %.6g s (error above); in-situ output stops, the run goes on\n", t);
+  impl_->runner->stop();
+  impl_->runner = nullptr;
+  next_time_ = std::numeric_limits<double>::infinity();
 }
 
 void CatalystAdaptor::on_finish(const Simulation& sim) {
-  if (!impl_->processor) return;
+  if (!impl_->runner) return;
+  const auto t0 = Clock::now();
   // the final state, when it is not on the interval
   const double t = sim.state().time;
-  if (!impl_->times.empty() && t > impl_->times.back() + 1e-12 * std::max(1.0, std::abs(t))) execute(sim, sim.compute_diagnostics());
-  impl_->processor->Finalize();
-  impl_->processor = nullptr;
-  std::fprintf(stderr, "catalyst: %ld executions of %zu pipeline(s), output in %s\n", executions_, settings_.scripts.size(),
-               settings_.out_dir.c_str());
-  std::fprintf(stderr, "catalyst: per execution %.3f s building the VTK data, %.3f s in the pipelines\n",
-               impl_->build_seconds / static_cast<double>(std::max(1L, executions_)),
-               impl_->pipeline_seconds / static_cast<double>(std::max(1L, executions_)));
+  bool ok = true;
+  if (!impl_->times.empty() && t > impl_->times.back() + 1e-12 * std::max(1.0, std::abs(t)))
+    ok = execute(sim, sim.compute_diagnostics(), true);
+  ok = impl_->runner->wait() && ok;
+  if (!ok) {
+    stop_after_failure(t);
+    return;
+  }
+  const double pipelines = impl_->runner->pipeline_seconds(), waited = impl_->runner->waited_seconds();
+  impl_->runner->stop();
+  impl_->runner = nullptr;
+  finish_seconds_ = seconds_since(t0);
+  const double n = static_cast<double>(std::max(1L, executions_));
+  std::fprintf(stderr, "catalyst: %ld executions of %zu pipeline(s)%s, output in %s\n", executions_, settings_.scripts.size(),
+               settings_.asynchronous ? " beside the run" : "", settings_.out_dir.c_str());
+  std::fprintf(stderr, "catalyst: per execution %.3f s building the VTK data, %.3f s in the pipelines, %.3f s of it waited for\n",
+               impl_->build_seconds / n, pipelines / n, waited / n);
   if (settings_.movie)
     for (const auto& m : assemble_movies(settings_.out_dir + "/images", settings_.out_dir + "/movies", 10.0))
       std::fprintf(stderr, "catalyst: movie %s\n", m.c_str());
 }
 
-bool CatalystAdaptor::execute(const Simulation& sim, const Diagnostics& diag) {
+bool CatalystAdaptor::execute(const Simulation& sim, const Diagnostics& diag, bool wait) {
   const State& state = sim.state();
+  const auto t0 = Clock::now();
   // the next execution time on the interval's grid, past the present one
   next_time_ = (std::floor(state.time / settings_.interval + 1e-9) + 1.0) * settings_.interval;
   ++executions_;
@@ -179,41 +182,26 @@ bool CatalystAdaptor::execute(const Simulation& sim, const Diagnostics& diag) {
   for (const auto& [name, v] : diag) impl_->series[name].resize(impl_->times.size() - 1, NAN), impl_->series[name].push_back(v);
   for (auto& [name, v] : impl_->series) v.resize(impl_->times.size(), NAN);
 
-  auto desc = vtkSmartPointer<vtkCPDataDescription>::New();
-  for (const char* c : kChannels) desc->AddInput(c);
-  desc->SetTimeData(state.time, state.step);
-  const int wanted = impl_->processor->RequestDataDescription(desc);
-  if (wanted == 0) return true;
-
-  const auto t_build = Clock::now();
-  auto needed = [&](const char* c) { return desc->GetInputDescriptionByName(c)->GetIfGridIsNecessary(); };
-  if (needed("fluid")) {
-    auto img = fluid_grid(state);
-    vtkFieldData* fd = img->GetFieldData();
-    fd->AddArray(scalar("time", state.time));
-    fd->AddArray(scalar("step", static_cast<double>(state.step)));
-    for (const auto& [name, v] : diag) fd->AddArray(scalar(name, v));
-    auto* in = desc->GetInputDescriptionByName("fluid");
-    in->SetGrid(img);
-    int ext[6];
-    img->GetExtent(ext);
-    in->SetWholeExtent(ext);
-  }
-  if (needed("particles"))
-    desc->GetInputDescriptionByName("particles")->SetGrid(state.particles ? particle_points(state.particles()) : particle_points(ParticleView{}));
+  // a snapshot: new VTK objects that the solver does not touch again
+  Snapshot s;
+  s.time = state.time;
+  s.step = state.step;
+  auto img = fluid_grid(state);
+  vtkFieldData* fd = img->GetFieldData();
+  fd->AddArray(scalar("time", state.time));
+  fd->AddArray(scalar("step", static_cast<double>(state.step)));
+  for (const auto& [name, v] : diag) fd->AddArray(scalar(name, v));
+  s.channels["fluid"] = img;
+  s.channels["particles"] = state.particles ? particle_points(state.particles()) : particle_points(ParticleView{});
   for (const char* c : {"vessel", "impeller"}) {
-    if (!needed(c)) continue;
-    SurfaceView s;
+    SurfaceView v;
     for (const auto& src : state.surfaces)
-      if (src.name == c) s = src.at(state.time);
-    desc->GetInputDescriptionByName(c)->SetGrid(surface_polydata(s));
+      if (src.name == c) v = src.at(state.time);
+    s.channels[c] = surface_polydata(v);
   }
-  if (needed("history")) desc->GetInputDescriptionByName("history")->SetGrid(history_polydata(impl_->times, impl_->series));
-  const auto t_run = Clock::now();
-  impl_->build_seconds += std::chrono::duration<double>(t_run - t_build).count();
-  const bool ok = impl_->processor->CoProcess(desc) != 0;
-  impl_->pipeline_seconds += seconds_since(t_run);
-  return ok;
+  s.channels["history"] = history_polydata(impl_->times, impl_->series);
+  impl_->build_seconds += seconds_since(t0);
+  return impl_->runner->execute(std::move(s), wait);
 }
 
 }  // namespace demvof::catalyst

@@ -8,7 +8,7 @@
 //   vessel     the vessel wall and baffles (empty without tank geometry)
 //   impeller   the impeller and shaft turned to the current angle (empty without one)
 //   history    one point per execution with every diagnostic as point data, for charts
-// A channel is built only when a pipeline asks for it.
+// The pipelines run on a thread of their own (pipeline_runner.hpp).
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,10 +23,14 @@ struct CatalystSettings {
   double interval = 0.1;             ///< simulated seconds between executions
   std::string live_url;              ///< HOST:PORT of a ParaView GUI (Catalyst > Connect); empty: none
   std::string out_dir;               ///< images/, extracts/ and a user script's relative paths go here
-  int image_width = 1280, image_height = 720;
+  int image_width = 1024, image_height = 576;
   double extract_interval = 0.0;     ///< built-in pipelines: VTK extracts every that many s (0: none)
   bool movie = false;                ///< assemble MP4s with ffmpeg at the end
   bool renders = false;              ///< some pipeline draws images (needs an X display)
+  /// The pipelines run on their own thread beside the simulation, which waits only when
+  /// the next execution is due before they are done. Off with a live link, so that a
+  /// pause in ParaView holds the run at the execution it shows.
+  bool asynchronous = true;
 };
 
 /// Folder of the built-in pipeline scripts: $DEMVOF_PIPELINES, else the source tree's.
@@ -49,6 +53,9 @@ class CatalystAdaptor : public Observer {
 
   /// Executions so far (the initial state counts).
   long executions() const { return executions_; }
+  /// Wall time of the end of the run: the last executions drained, Catalyst finalised
+  /// (movies not included).
+  double finish_seconds() const { return finish_seconds_; }
 
  private:
   struct Impl;
@@ -56,8 +63,11 @@ class CatalystAdaptor : public Observer {
   CatalystSettings settings_;
   double next_time_ = 0.0;
   long executions_ = 0;
-  /// Hands the channels to the pipelines; false when one of them failed.
-  bool execute(const Simulation& sim, const Diagnostics& diag);
+  double finish_seconds_ = 0.0;
+  /// Hands a snapshot of the channels to the pipelines (and with `wait`, returns when they
+  /// are done); false when an execution failed.
+  bool execute(const Simulation& sim, const Diagnostics& diag, bool wait);
+  void stop_after_failure(double t);
 };
 
 }  // namespace demvof::catalyst

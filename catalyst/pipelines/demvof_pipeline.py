@@ -12,7 +12,7 @@ from paraview.simple import *
 # the pipelines place their own cameras: no automatic reset at the first render
 paraview.simple._DisableFirstRenderCameraReset()
 
-SETTINGS = {"image_width": 1280, "image_height": 720, "extract_interval": 0.0, "interval": 0.1, "live_url": "",
+SETTINGS = {"image_width": 1024, "image_height": 576, "extract_interval": 0.0, "interval": 0.1, "live_url": "",
             "case": "demvof", "out_dir": "."}
 SETTINGS.update(json.loads(os.environ.get("DEMVOF_CATALYST", "{}")))
 SIZE = [int(SETTINGS["image_width"]), int(SETTINGS["image_height"])]
@@ -67,23 +67,21 @@ def show_outline(view, fluid):
 
 
 def show_particles(view, particles):
-    """Particles as spheres of their own diameter (opaque glyphs, so that they show
-    through a translucent free surface), coloured by initial band."""
-    spheres = Glyph(registrationName="particle_spheres_%d" % id(view), Input=particles, GlyphType="Sphere")
-    spheres.GlyphType.ThetaResolution = 12
-    spheres.GlyphType.PhiResolution = 8
-    spheres.GlyphType.Radius = 0.5  # unit diameter, scaled by each particle's
-    spheres.OrientationArray = ["POINTS", "No orientation array"]
-    spheres.ScaleArray = ["POINTS", "diameter"]
-    spheres.ScaleFactor = 1.0
-    spheres.GlyphMode = "All Points"
-    d = Show(spheres, view)
+    """Particles as shaded spheres of their own diameter, coloured by initial band: Point
+    Gaussian sprites with the sphere shader, one point per particle (a glyph mesh of 9600
+    spheres costs seconds a frame in software rendering; these cost milliseconds)."""
+    d = Show(particles, view)
+    d.SetRepresentationType("Point Gaussian")
+    d.ShaderPreset = "Sphere"
+    d.ScaleByArray = 1
+    d.SetScaleArray = ["POINTS", "diameter"]
+    d.UseScaleFunction = 0
+    d.GaussianRadius = 0.5  # radius = 0.5 x diameter
     ColorBy(d, ("POINTS", "band"))
     lut = GetColorTransferFunction("band")
     lut.InterpretValuesAsCategories = 1
     lut.Annotations = ["0", "bottom", "1", "middle", "2", "top"]
     lut.IndexedColors = [c for i in range(3) for c in BAND_COLOURS[4 * i + 1:4 * i + 4]]
-    d.Specular = 0.3
     d.SetScalarBarVisibility(view, False)
     return d
 

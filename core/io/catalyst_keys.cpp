@@ -25,9 +25,9 @@ void register_catalyst_keys(Schema& s) {
          .description = "Simulated time between pipeline executions (images, live updates)",
          .default_value = Value{0.1}, .min = 0.0, .min_exclusive = true});
   s.add({.key = "catalyst.image_width", .type = ValueType::integer, .description = "Image width of the built-in pipelines, pixels",
-         .default_value = Value{1280L}, .min = 64, .max = 8192});
+         .default_value = Value{1024L}, .min = 64, .max = 8192});
   s.add({.key = "catalyst.image_height", .type = ValueType::integer, .description = "Image height of the built-in pipelines, pixels",
-         .default_value = Value{720L}, .min = 64, .max = 8192});
+         .default_value = Value{576L}, .min = 64, .max = 8192});
   s.add({.key = "catalyst.extract_interval", .type = ValueType::real, .dim = Dimension::time,
          .description = "Simulated time between VTK extracts (the surfaces, slices and particles the built-in "
                         "pipelines draw, written next to the images in extracts/); 0: none",

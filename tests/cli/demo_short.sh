@@ -1,11 +1,16 @@
 #!/usr/bin/env bash
-# The README's main job in short form: the demo case writes fields, XDMF, time series and
-# summary, ParaView opens the result, and the volume is conserved.
+# The README's main job in short form: the demo case writes fields, XDMF, time series,
+# summary and the Catalyst images (with DISPLAY unset: its own Xvfb), ParaView opens the
+# result, and the volume is conserved.
 # Usage: demo_short.sh DEMVOF SOURCE_DIR
 set -eu
 demvof=$1; src=$2
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
-"$demvof" run "$src/cases/demo.toml" --out "$work/demo" --set time.end=0.5 --set output.interval=0.25 2>&1 | tail -4
+env -u DISPLAY "$demvof" run "$src/cases/demo.toml" --out "$work/demo" --set time.end=0.5 --set output.interval=0.25 --images 2>&1 | tail -4
+for p in free_surface mid_slice top_view chart; do
+  n=$(ls "$work/demo/images/${p}_"*.png 2>/dev/null | wc -l)
+  [[ $n -eq 6 ]] || { echo "FAIL: $n images of $p, expected 6 (t = 0, 0.1, ..., 0.5 s)"; exit 1; }
+done
 for f in summary.json timeseries.csv fields.xdmf checkpoint.h5 fields/fields_000002.h5; do
   [[ -f "$work/demo/$f" ]] || { echo "FAIL: $f missing"; exit 1; }
 done
@@ -18,7 +23,7 @@ drift = max(abs(float(r["liquid_volume_drift"])) for r in rows)
 amin = min(float(r["alpha_min"]) for r in rows); amax = max(float(r["alpha_max"]) for r in rows)
 s = json.load(open(d + "/summary.json"))
 assert [m["name"] for m in s["active_models"]] == ["flow", "vof"], s["active_models"]
-assert "vof" in s["wall_time"]["modules"], s["wall_time"]
+assert "vof" in s["wall_time"]["modules"] and "catalyst" in s["wall_time"]["modules"], s["wall_time"]
 assert drift < 1e-12 and amin > -1e-12 and amax < 1 + 1e-12, (drift, amin, amax)
 print("ok: %d rows, |volume drift| %.2e, alpha in [%.1e, 1%+.1e]" % (len(rows), drift, amin, amax - 1))
 PY
