@@ -136,6 +136,21 @@ def union_bounds(sources, fallback):
     return [lo[0], hi[0], lo[1], hi[1], lo[2], hi[2]]
 
 
+def place_flat_camera(view, b, direction, up, width_axis, height_axis):
+    """A parallel projection from `direction` that fits the box's extent along
+    width_axis and height_axis (0 x, 1 y, 2 z) into the image, with a 10 % margin."""
+    place_camera(view, b, direction, up, parallel=True)
+    w = b[2 * width_axis + 1] - b[2 * width_axis]
+    h = b[2 * height_axis + 1] - b[2 * height_axis]
+    view.CameraParallelScale = 0.55 * max(h, w * SIZE[1] / float(SIZE[0]))
+
+
+def cell_size(fluid):
+    """The grid spacing of the fluid channel (cubic cells)."""
+    b = bounds(fluid)
+    return (b[1] - b[0]) / max(1, fluid.GetDataInformation().GetExtent()[1])
+
+
 def bounds(source):
     source.UpdatePipeline()
     return source.GetDataInformation().GetBounds()

@@ -37,9 +37,8 @@ def catalyst_execute(info):
     global _camera_set
     dp.set_time_label(label, info)
     if not _camera_set:
-        # oblique view from the front, a little above, with the whole domain in frame
-        # frame what there is to see at the start: the liquid down to the bottom of the
-        # domain, the particles, the vessel
+        # oblique view from the front, a little above, framing what there is to see at
+        # the start: the liquid down to the bottom of the domain, the particles, the vessel
         box = dp.union_bounds([surface, particles, vessel], fluid)
         box[4] = dp.bounds(fluid)[4]
         dp.place_camera(view, box, [0.55, -0.75, 0.45], [0.0, 0.0, 1.0], distance=2.6)

@@ -66,18 +66,16 @@ def catalyst_execute(info):
         mid = (e[2] + e[3]) // 2
         slab.VOI = [e[0], e[1], max(e[2], mid - 1), min(e[3], mid + 1), e[4], e[5]]
         plane.SliceType.Origin = [0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5])]
-        dp.place_camera(view, b, [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], parallel=True)
-        view.CameraParallelScale = 0.55 * max(b[5] - b[4], (b[1] - b[0]) * SIZE_RATIO)
+        dp.place_flat_camera(view, b, [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], 0, 2)
         _placed = True
     # arrows: the fastest as long as four cells
     in_plane.UpdatePipeline()
     r = in_plane.PointData["in_plane_velocity"].GetRange(-1)
-    h = (b[1] - b[0]) / max(1, fluid.GetDataInformation().GetExtent()[1])
+    h = dp.cell_size(fluid)
     arrows.ScaleFactor = 4.0 * h / r[1] if r[1] > 0 else 1.0
     lut.RescaleTransferFunction(0.0, max(r[1], 1e-12))
     if dp.extract_due(info):
         dp.save_extract("mid_slice", plane, info, "vtp")
 
 
-SIZE_RATIO = dp.SIZE[1] / float(dp.SIZE[0])
 options = dp.options()

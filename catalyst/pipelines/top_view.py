@@ -42,15 +42,14 @@ def catalyst_execute(info):
     dp.set_time_label(label, info)
     b = dp.bounds(fluid)
     if not _placed:
-        dp.place_camera(view, b, [0.0, 0.0, 1.0], [0.0, 1.0, 0.0], parallel=True)
-        view.CameraParallelScale = 0.55 * max(b[3] - b[2], (b[1] - b[0]) * dp.SIZE[1] / float(dp.SIZE[0]))
+        dp.place_flat_camera(view, b, [0.0, 0.0, 1.0], [0.0, 1.0, 0.0], 0, 1)
         _placed = True
     # colour the top of the liquid: from the vortex bottom (or four cells below the
     # highest point) to the highest point; the walls below keep the lowest colour
     height.UpdatePipeline()
     if height.GetDataInformation().GetNumberOfPoints() > 0:
         top = height.PointData["height"].GetRange()[1]
-        h = (b[1] - b[0]) / max(1, fluid.GetDataInformation().GetExtent()[1])
+        h = dp.cell_size(fluid)
         depth = dp.field_value(fluid, "vortex_depth", 0.0)
         lut.RescaleTransferFunction(top - max(1.2 * depth, 4.0 * h), top)
     if dp.extract_due(info):
