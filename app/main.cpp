@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--restart", run.restart_file, "Continue from a checkpoint file");
   run_cmd->add_option("--threads", run.threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
   run_cmd->add_flag("--images", run.images, "Write the [catalyst] pipelines' images (PNG) under OUT/images; starts Xvfb when no DISPLAY is set");
-  auto* live_opt = run_cmd->add_option("--live", run.live_url, "Send the data to a ParaView GUI with Catalyst > Connect open (HOST:PORT, default localhost:22222)")
+  auto* live_opt = run_cmd->add_option("--live", run.live_url, "Send the data to a ParaView GUI with Catalyst > Connect open (HOST:PORT, default 127.0.0.1:22222)")
                        ->expected(0, 1);
   run_cmd->add_option("--catalyst", run.catalyst_scripts, "Also run this Catalyst script (version-2, e.g. saved by ParaView; repeatable)");
 
@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : kExitBadInput;
   }
   if (*run_cmd) {
-    if (live_opt->count() > 0 && run.live_url.empty()) run.live_url = "localhost:22222";
+    if (live_opt->count() > 0 && run.live_url.empty()) run.live_url = "127.0.0.1:22222";
     return run_case(run);
   }
   if (*val_cmd) return validate_case(validate_file, validate_overrides);

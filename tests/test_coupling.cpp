@@ -75,23 +75,28 @@ TEST(Coupling, TheDragMovesTheLiquidOnlyWhenTwoWay) {
 }
 
 TEST(Coupling, ACoupledRunRestartsBitForBit) {
-  const std::string a = test::scratch_dir("a"), b = test::scratch_dir("b");
-  const std::string text = entry_case("two_way", 0.2);
-  auto run = [&](const std::string& dir, const std::vector<std::string>& ov, const std::string& restart) {
-    auto sim = make_simulation(test::parse(text, ov), dir);
-    sim->start(restart);
-    ASSERT_EQ(sim->run().status, RunStatus::completed);
-  };
-  run(a, {"time.max_steps=40"}, "");
-  run(b, {"time.max_steps=20"}, "");
-  run(b, {"time.max_steps=20"}, b + "/checkpoint.h5");
-  for (const char* name : {"/fields/alpha", "/fields/porosity", "/fields/u_z"}) {
-    const auto fa = h5::File::open_read(a + "/checkpoint.h5").read(name);
-    const auto fb = h5::File::open_read(b + "/checkpoint.h5").read(name);
-    ASSERT_EQ(fa.size(), fb.size());
-    EXPECT_EQ(0, std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(double))) << name;
+  // with and without the virtual mass, whose du_f/dt needs the last step's velocity
+  for (const std::string vm : {"false", "true"}) {
+    const std::string a = test::scratch_dir("a" + vm), b = test::scratch_dir("b" + vm);
+    const std::string text = entry_case("two_way", 0.2);
+    auto run = [&](const std::string& dir, const std::vector<std::string>& ov, const std::string& restart) {
+      std::vector<std::string> o = ov;
+      o.push_back("coupling.virtual_mass=" + vm);
+      auto sim = make_simulation(test::parse(text, o), dir);
+      sim->start(restart);
+      ASSERT_EQ(sim->run().status, RunStatus::completed);
+    };
+    run(a, {"time.max_steps=40"}, "");
+    run(b, {"time.max_steps=20"}, "");
+    run(b, {"time.max_steps=20"}, b + "/checkpoint.h5");
+    for (const char* name : {"/fields/alpha", "/fields/porosity", "/fields/u_z"}) {
+      const auto fa = h5::File::open_read(a + "/checkpoint.h5").read(name);
+      const auto fb = h5::File::open_read(b + "/checkpoint.h5").read(name);
+      ASSERT_EQ(fa.size(), fb.size());
+      EXPECT_EQ(0, std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(double))) << name << ", virtual mass " << vm;
+    }
+    EXPECT_EQ(test::read_file(a + "/timeseries.csv"), test::read_file(b + "/timeseries.csv")) << "virtual mass " << vm;
   }
-  EXPECT_EQ(test::read_file(a + "/timeseries.csv"), test::read_file(b + "/timeseries.csv"));
 }
 
 TEST(Coupling, RsdOfParticlesAllInOneRegionIsSqrt27) {
@@ -154,6 +159,43 @@ TEST(Coupling, ALightSphereRisesAtTheSchillerNaumannSpeedWithEitherBuoyancyForm)
     const double w = test::diag(test::diagnostics_of(*sim), "particles_mean_vz");
     std::printf("[ rise     ] %s: %.4e m/s, Schiller-Naumann %.4e m/s (%+.2f %%)\n", form, w, lo, 100 * (w / lo - 1));
     EXPECT_NEAR(w / lo, 1.0, 0.03) << form;
+  }
+}
+
+TEST(Coupling, VirtualMassSlowsTheStartOfSedimentationAsTheAnalyticSolution) {
+  // A 0.1 mm glass sphere (2500 kg/m^3) released from rest in still water (mu = 2e-3 Pa
+  // s), Stokes drag, one-way: (m + C rho_f V) dv/dt = (rho_p - rho_f) V g - 3 pi mu d v
+  // gives v(t) = v_t (1 - exp(-t / tau)) with v_t = (rho_p - rho_f) g d^2 / (18 mu) and
+  // tau = (rho_p + C rho_f) d^2 / (18 mu): 8.33e-4 s with the virtual mass (C = 0.5),
+  // 6.94e-4 s without it. The run must follow its own curve to 1.5 % over 2 ms and miss
+  // the other one by more than 4 %, so that the test tells the two apart. Cells of 1 mm
+  // (10 d) keep the liquid still: the flow a sphere displaces through eps, which would
+  // meet it as a self-induced velocity at 2.5 d, is V_p / h^3 = 5e-4 of its speed.
+  const double d = 1e-4, mu = 2e-3, rp = 2500.0, rf = 1000.0, g = 9.81;
+  const double vt = (rp - rf) * g * d * d / (18.0 * mu);
+  for (bool vm : {true, false}) {
+    const double tau_vm = (rp + 0.5 * rf) * d * d / (18.0 * mu), tau_plain = rp * d * d / (18.0 * mu);
+    const double tau = vm ? tau_vm : tau_plain, tau_other = vm ? tau_plain : tau_vm;
+    const std::string text = test::read_file(std::string(DEMVOF_SOURCE_DIR) + "/cases/validation/sedimentation-re0.2.toml");
+    auto sim = make_simulation(test::parse(text, {"insertion.lattice_origin=[0.0025,0.0025,0.0025]", "time.end=0.002", "domain.cells=[4,4,8]",
+                                                  "output.interval=0.002", "coupling.model=\"one_way\"",
+                                                  "coupling.drag=\"stokes\"", "coupling.pressure_gradient=\"hydrostatic\"",
+                                                  std::string("coupling.virtual_mass=") + (vm ? "true" : "false")}),
+                               test::scratch_dir(vm ? "vm-on" : "vm-off"));
+    sim->start("");
+    double worst = 0.0, worst_other = 0.0;
+    while (sim->state().time < 0.002 - 1e-12) {
+      sim->advance_one_step();
+      const double t = sim->state().time;
+      const double w = -test::diag(test::diagnostics_of(*sim), "particles_mean_vz");
+      if (t < 2e-4) continue;  // the first fluid steps (a few tenths of tau)
+      worst = std::max(worst, std::abs(w / (vt * (1.0 - std::exp(-t / tau))) - 1.0));
+      worst_other = std::max(worst_other, std::abs(w / (vt * (1.0 - std::exp(-t / tau_other))) - 1.0));
+    }
+    std::printf("[ vm       ] virtual mass %s: worst %.2f %% against its curve, %.2f %% against the other\n", vm ? "on" : "off",
+                100 * worst, 100 * worst_other);
+    EXPECT_LT(worst, 0.015) << (vm ? "with" : "without") << " virtual mass";
+    EXPECT_GT(worst_other, 0.04) << (vm ? "with" : "without") << " virtual mass";
   }
 }
 

@@ -16,4 +16,4 @@ options = catalyst.Options()
 options.GlobalTrigger = "TimeStep"
 options.EnableCatalystLive = 1
 options.CatalystLiveTrigger = "TimeStep"
-options.CatalystLiveURL = dp.SETTINGS["live_url"] or "localhost:22222"
+options.CatalystLiveURL = dp.SETTINGS["live_url"] or "127.0.0.1:22222"

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "common/error.hpp"
@@ -47,6 +48,14 @@ void FluidParticleCoupling::register_keys(Schema& s) {
                         "particle: stable for particles lighter than the liquid, where the explicit `full` force "
                         "feeds back through the porosity-change pressure) or `none`",
          .default_value = Value{std::string("full")}, .choices = {"full", "hydrostatic", "none"}});
+  s.add({.key = "coupling.virtual_mass", .type = ValueType::boolean,
+         .description = "Virtual (added) mass force C_vm rho_f V_p (Du_f/Dt - dv_p/dt): the fluid a sphere "
+                        "accelerates with it; dv_p/dt implicit (the sphere's inertia becomes m + C_vm rho_f V_p), "
+                        "Du_f/Dt = du/dt + (u . grad) u at the particle; two-way, its reaction goes to the fluid",
+         .default_value = Value{false}});
+  s.add({.key = "coupling.virtual_mass_coefficient", .type = ValueType::real,
+         .description = "C_vm of the virtual mass force (0.5: an isolated sphere in potential flow)",
+         .default_value = Value{0.5}, .min = 0.0, .max = 5.0});
   s.add({.key = "coupling.min_porosity", .type = ValueType::real,
          .description = "Lower bound of eps; cells where the particles would leave less are clipped to it, with a "
                         "warning and the count in `porosity_clipped_cells`",
@@ -71,6 +80,9 @@ FluidParticleCoupling::FluidParticleCoupling(const CaseParameters& p, DemModule&
       two_way_(p.string("coupling.model") == "two_way"),
       pressure_gradient_(p.string("coupling.pressure_gradient") == "full"),
       archimedes_(p.string("coupling.pressure_gradient") == "hydrostatic"),
+      virtual_mass_(p.boolean("coupling.virtual_mass")),
+      vm_coefficient_(p.real("coupling.virtual_mass_coefficient")),
+      previous_time_(std::numeric_limits<double>::quiet_NaN()),
       drag_(coupling::DragModel::stokes),
       drag_on_(p.string("coupling.drag") != "none"),
       min_porosity_(p.real("coupling.min_porosity")),
@@ -101,7 +113,9 @@ std::string FluidParticleCoupling::description() const {
   if (kernel_.model == coupling::PorosityModel::dual_grid) s << " (a = " << kernel_.a << ")";
   s << ", eps >= " << min_porosity_ << "; forces: drag " << (drag_on_ ? coupling::to_string(drag_) : "off")
     << " (implicit in the DEM)"
-    << (pressure_gradient_ ? ", pressure gradient" : archimedes_ ? ", Archimedes buoyancy" : "") << "; DEM sub-cycled";
+    << (pressure_gradient_ ? ", pressure gradient" : archimedes_ ? ", Archimedes buoyancy" : "");
+  if (virtual_mass_) s << ", virtual mass (C_vm = " << vm_coefficient_ << ", implicit)";
+  s << "; DEM sub-cycled";
   return s.str();
 }
 
@@ -113,6 +127,13 @@ void FluidParticleCoupling::setup(State& state) {
       state.fields.add(g, TwoPhaseFlow::particle_drag_name(d), static_cast<FieldLocation>(1 + d), false);
     }
   solid_ = pressure_ = beta_cells_ = g.make_field(0.0);
+  if (virtual_mass_)
+    for (int d = 0; d < 3; ++d) {
+      // the fluid velocity of the last step, for du_f/dt: part of the state (a restart
+      // continues with it)
+      state.fields.add(g, previous_velocity_name(d), static_cast<FieldLocation>(1 + d), true);
+      velocity_cells_[static_cast<std::size_t>(d)] = g.make_field(0.0);
+    }
   for (auto& f : force_cells_) f = g.make_field(0.0);
   state.particle_feedback = [this](State& s, double dt) { feedback(s, dt); };
   state.outputs.push_back({"porosity", 1, [&state](std::vector<double>& out) {
@@ -183,6 +204,9 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
     pressure_ = state.fields.get("pressure");
     g.fill_ghosts(pressure_);  // zero normal gradient at walls, as the projection has it
   }
+  const double rate_dt = state.time - previous_time_;
+  const bool have_rate = virtual_mass_ && std::isfinite(previous_time_) && rate_dt > 0.0;
+  if (virtual_mass_) fluid_acceleration_inputs(state);
   const long n = static_cast<long>(p.size());
 #pragma omp parallel for schedule(static)
   for (long ii = 0; ii < n; ++ii) {
@@ -200,15 +224,67 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
     Vec3 fp = Vec3::Zero();
     if (pressure_gradient_) fp = -vp * coupling::interpolate_gradient(g, pressure_, x);
     if (archimedes_) fp = -props_.rho(a) * vp * gravity_;
+    Vec3 fvm = Vec3::Zero();
+    double ma = 0.0;
+    if (virtual_mass_) {
+      ma = vm_coefficient_ * props_.rho(a) * vp;
+      Vec3 du = Vec3::Zero();  // Du_f/Dt = du/dt + (u . grad) u
+      if (have_rate)
+        du = (uf - coupling::interpolate_velocity(g, state.fields.get(previous_velocity_name(0)),
+                                                  state.fields.get(previous_velocity_name(1)),
+                                                  state.fields.get(previous_velocity_name(2)), x)) / rate_dt;
+      for (int c = 0; c < 3; ++c) du[c] += uf.dot(coupling::interpolate_gradient(g, velocity_cells_[static_cast<std::size_t>(c)], x));
+      fvm = ma * du;
+    }
     p.drag_beta[i] = beta;
+    p.added_mass[i] = ma;
     for (int c = 0; c < 3; ++c) {
       p.fluid_velocity[3 * i + c] = uf[c];
-      p.fluid_force[3 * i + c] = fp[c];
+      p.fluid_force[3 * i + c] = fp[c] + fvm[c];
+      p.virtual_mass_force[3 * i + c] = fvm[c];
+      p.step_start_velocity[3 * i + c] = v[c];
     }
+  }
+  if (virtual_mass_) {
+    for (int d = 0; d < 3; ++d) state.fields.get(previous_velocity_name(d)) = state.fields.get(face_velocity_name(d));
+    previous_time_ = state.time;
   }
 }
 
-void FluidParticleCoupling::feedback(State& state, double /*dt*/) {
+const char* FluidParticleCoupling::previous_velocity_name(int d) {
+  static const char* names[3] = {"coupling_previous_u_x", "coupling_previous_u_y", "coupling_previous_u_z"};
+  return names[d];
+}
+
+void FluidParticleCoupling::fluid_acceleration_inputs(State& state) {
+  // cell-centred components of the face velocities, ghosts by the walls' zero gradient
+  const Grid& g = state.grid;
+  for (int d = 0; d < 3; ++d) {
+    const auto& u = state.fields.get(face_velocity_name(d));
+    auto& c = velocity_cells_[static_cast<std::size_t>(d)];
+    const long s = g.stride(d);
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < g.nz(); ++k)
+      for (int j = 0; j < g.ny(); ++j)
+        for (int i = 0; i < g.nx(); ++i) {
+          const long m = g.index(i, j, k);
+          c[static_cast<std::size_t>(m)] = 0.5 * (u[static_cast<std::size_t>(m)] + u[static_cast<std::size_t>(m + s)]);
+        }
+    g.fill_ghosts(c);
+  }
+}
+
+CheckpointScalars FluidParticleCoupling::checkpoint_scalars() const {
+  if (!virtual_mass_) return {};
+  return {{"coupling_previous_time", std::isfinite(previous_time_) ? previous_time_ : -1e300}};
+}
+
+void FluidParticleCoupling::restore_scalars(const CheckpointScalars& scalars) {
+  for (const auto& [name, v] : scalars)
+    if (name == "coupling_previous_time") previous_time_ = v > -1e299 ? v : std::numeric_limits<double>::quiet_NaN();
+}
+
+void FluidParticleCoupling::feedback(State& state, double dt) {
   update_porosity(state);
   if (!two_way_) return;
   const Grid& g = state.grid;
@@ -222,6 +298,11 @@ void FluidParticleCoupling::feedback(State& state, double /*dt*/) {
   reaction_.resize(3 * p.size());
   for (std::size_t i = 0; i < p.size(); ++i)
     for (int c = 0; c < 3; ++c) reaction_[3 * i + c] = p.drag_beta[i] * p.v[3 * i + c];
+  if (virtual_mass_ && dt > 0.0)
+    // the fluid takes -F_vm = -(m_a Du_f/Dt - m_a dv_p/dt), dv_p/dt over this step
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::size_t c = 3 * i; c < 3 * i + 3; ++c)
+        reaction_[c] -= p.virtual_mass_force[c] - p.added_mass[i] * (p.v[c] - p.step_start_velocity[c]) / dt;
   for (auto& f : force_cells_) std::fill(f.begin(), f.end(), 0.0);
   coupling::deposit_vector(g, weights_, reaction_.data(), p.size(), force_cells_);
   std::fill(beta_cells_.begin(), beta_cells_.end(), 0.0);

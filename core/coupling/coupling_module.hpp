@@ -46,6 +46,8 @@ class FluidParticleCoupling : public Module {
   /// increment over the step), so the porosity and the exchange follow them.
   TimeStepBound time_step_bound(const State& state) const override;
   void advance(State& state, double dt) override;
+  CheckpointScalars checkpoint_scalars() const override;
+  void restore_scalars(const CheckpointScalars& scalars) override;
   void diagnostics(const State& state, Diagnostics& out) const override;
   bool accepts_change(const std::string& key) const override;
   void apply_change(const std::string& key, double value) override;
@@ -55,12 +57,20 @@ class FluidParticleCoupling : public Module {
   void feedback(State& state, double dt);
   void update_porosity(State& state);
   /// Face values along d of a cell density: the mean of the two cells (walls: 0).
+  /// Du_f/Dt at the particles (virtual mass): local rate from the velocity of the last
+  /// step, convective part (u_f . grad) u_f from the cell-centred velocity.
+  void fluid_acceleration_inputs(State& state);
+  static const char* previous_velocity_name(int d);
   static void cells_to_faces(const Grid& g, const std::vector<double>& cell, std::vector<double>& face, int d);
 
   DemModule& dem_;
   bool two_way_;
   bool pressure_gradient_;  // -V_p grad p
   bool archimedes_;         // -rho_f(alpha) V_p g instead
+  bool virtual_mass_;       // C_vm rho_f V_p (Du_f/Dt - dv_p/dt), dv_p/dt implicit
+  double vm_coefficient_;
+  double previous_time_;    // of the fluid velocity kept for du_f/dt (NaN: none yet)
+  std::array<std::vector<double>, 3> velocity_cells_;  // cell-centred u_f components (convective term)
   coupling::DragModel drag_;
   bool drag_on_;
   coupling::KernelOptions kernel_;

@@ -214,7 +214,9 @@ void Engine::kick(double half_dt, double dt) {
 #pragma omp parallel for schedule(static)
     for (long ii = 0; ii < n; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
-      const double im = half_dt / p_.mass[i], iI = half_dt / p_.inertia[i];
+      // the fluid the sphere must accelerate with it (virtual mass) adds to its inertia in
+      // translation: (m + m_a) dv/dt = F + F_fluid + beta (u_f - v)
+      const double im = half_dt / (p_.mass[i] + p_.added_mass[i]), iI = half_dt / p_.inertia[i];
       const double relax = 1.0 / (1.0 + im * p_.drag_beta[i]);
       for (std::size_t c = 3 * i; c < 3 * i + 3; ++c) {
         const double uf = p_.fluid_velocity[c];

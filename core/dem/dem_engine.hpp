@@ -44,8 +44,8 @@ class Engine {
   void prepare(double dt);
   /// One velocity-Verlet step. With fluid coupling on, each half-kick also applies the
   /// particles' fluid_force and relaxes v towards fluid_velocity with drag_beta,
-  /// implicitly (v' = (v + h/m (F + F_fluid + beta u_f)) / (1 + h beta/m)), so a response
-  /// time beta/m below the step is stable.
+  /// implicitly (v' = (v + h/M (F + F_fluid + beta u_f)) / (1 + h beta/M)), so a response
+  /// time beta/M below the step is stable; M = m + added_mass (virtual mass).
   void step(double dt);
   void set_fluid_coupling(bool on) { fluid_coupled_ = on; }
   bool fluid_coupled() const { return fluid_coupled_; }

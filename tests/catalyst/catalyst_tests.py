@@ -155,7 +155,7 @@ def test_user_script(demvof, pvpython, out):
 # ---------------------------------------------------------------------------
 def free_port():
     s = socket.socket()
-    s.bind(("localhost", 0))
+    s.bind(("127.0.0.1", 0))  # a bare machine may not resolve "localhost"
     port = s.getsockname()[1]
     s.close()
     return port
@@ -172,7 +172,7 @@ def test_live(demvof, pvpython, out):
     while "listening" not in line and time.time() - t0 < 60 and client.poll() is None:
         line = client.stdout.readline()
     check("listening" in line, "the ParaView client listens on port %d" % port)
-    sim = subprocess.Popen([demvof, "run", CASE, "--out", os.path.join(out, "run"), "--live", "localhost:%d" % port,
+    sim = subprocess.Popen([demvof, "run", CASE, "--out", os.path.join(out, "run"), "--live", "127.0.0.1:%d" % port,
                             "--set", "time.end=0.5"], env=headless_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     open(pid_file, "w").write(str(sim.pid))
     try:

@@ -36,7 +36,7 @@ def on_closed(link, event):
     seen["closed"] = True
 
 
-link = live.ConnectToCatalyst("localhost", port)
+link = live.ConnectToCatalyst("127.0.0.1", port)
 link.AddObserver("ConnectionCreatedEvent", on_created)
 link.AddObserver("UpdateEvent", on_update)
 link.AddObserver("ConnectionClosedEvent", on_closed)
