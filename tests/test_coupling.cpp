@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "common/error.hpp"
+#include "dem/dem_module.hpp"
 #include "fluid/fluid_diagnostics.hpp"
 #include "io/hdf5_file.hpp"
 #include "support.hpp"
@@ -196,6 +197,36 @@ TEST(Coupling, VirtualMassSlowsTheStartOfSedimentationAsTheAnalyticSolution) {
                 100 * worst, 100 * worst_other);
     EXPECT_LT(worst, 0.015) << (vm ? "with" : "without") << " virtual mass";
     EXPECT_GT(worst_other, 0.04) << (vm ? "with" : "without") << " virtual mass";
+  }
+}
+
+TEST(Coupling, TheRotationalDragTorqueSpinsASphereDownAtTheStokesRate) {
+  // A 0.1 mm glass sphere spinning at 100 rad/s about x and z in still water (mu = 2e-3
+  // Pa s): I dw/dt = -pi mu d^3 w, so w = w0 exp(-t/tau_r), tau_r = I / (pi mu d^3) =
+  // rho_p d^2 / (60 mu) = 2.08e-4 s. Without the torque the spin stays (no contact).
+  const double d = 1e-4, mu = 2e-3, rp = 2500.0, tau = rp * d * d / (60.0 * mu);
+  for (bool on : {true, false}) {
+    const std::string text = test::read_file(std::string(DEMVOF_SOURCE_DIR) + "/cases/validation/sedimentation-re0.2.toml");
+    auto sim = make_simulation(test::parse(text, {"insertion.lattice_origin=[0.0025,0.0025,0.0025]", "time.end=0.001",
+                                                  "output.interval=0.001", "domain.cells=[4,4,8]", "coupling.model=\"one_way\"",
+                                                  std::string("coupling.torque=") + (on ? "true" : "false")}),
+                               test::scratch_dir(on ? "torque-on" : "torque-off"));
+    sim->start("");
+    DemModule* dem = nullptr;
+    for (const auto& m : sim->modules())
+      if (auto* q = dynamic_cast<DemModule*>(m.get())) dem = q;
+    ASSERT_NE(dem, nullptr);
+    auto& p = dem->engine().particles();
+    p.w[0] = 100.0, p.w[1] = 0.0, p.w[2] = -100.0;
+    double worst = 0.0;
+    while (sim->state().time < 0.001 - 1e-12) {
+      sim->advance_one_step();
+      const double t = sim->state().time, expected = on ? 100.0 * std::exp(-t / tau) : 100.0;
+      for (int c : {0, 2}) worst = std::max(worst, std::abs(std::abs(p.w[static_cast<std::size_t>(c)]) - expected) / 100.0);
+      EXPECT_LT(std::abs(p.w[1]), 1e-9);
+    }
+    std::printf("[ torque   ] %s: worst |w - w_exact| / w0 = %.2e over 1 ms (%.1f tau)\n", on ? "on" : "off", worst, 0.001 / tau);
+    EXPECT_LT(worst, 2e-3) << (on ? "with" : "without") << " the torque";
   }
 }
 

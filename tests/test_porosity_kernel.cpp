@@ -642,6 +642,18 @@ TEST(Interpolation, ExactForLinearScalarAndItsGradient) {
   }
 }
 
+TEST(Interpolation, CurlOfALinearVelocityIsExact) {
+  // u = A x + b has curl (A32 - A23, A13 - A31, A21 - A12) everywhere
+  const Grid g({7, 6, 5}, 0.1, Vec3(0.3, -0.1, 0.2), {W, W, W}, 2);
+  Eigen::Matrix3d A;
+  A << 0.3, -1.2, 0.7, 2.0, 0.1, -0.4, -0.6, 0.9, 1.5;
+  const Vec3 b(0.2, -0.5, 1.1);
+  std::vector<double> u[3];
+  for (int d = 0; d < 3; ++d) u[d] = sample_everywhere(g, Vec3(0.5, 0.5, 0.5), [&](const Vec3& x) { return (A * x + b)[d]; });
+  const Vec3 curl(A(2, 1) - A(1, 2), A(0, 2) - A(2, 0), A(1, 0) - A(0, 1));
+  for (const Vec3& x : random_points(g, 100, 5)) EXPECT_LT((interpolate_curl(g, u[0], u[1], u[2], x) - curl).norm(), 1e-12);
+}
+
 TEST(Interpolation, ReproducesUniformFlowUpToTheWalls) {
   // Periodic x, walls in y and z: a uniform flow along x, with the ghosts the grid fills.
   const Grid g({6, 5, 4}, 0.05, Vec3(0.0, 0.0, 0.0), {P, W, W}, 2);

@@ -56,6 +56,11 @@ void FluidParticleCoupling::register_keys(Schema& s) {
   s.add({.key = "coupling.virtual_mass_coefficient", .type = ValueType::real,
          .description = "C_vm of the virtual mass force (0.5: an isolated sphere in potential flow)",
          .default_value = Value{0.5}, .min = 0.0, .max = 5.0});
+  s.add({.key = "coupling.torque", .type = ValueType::boolean,
+         .description = "Fluid torque on the particles: the rotational drag T = pi mu_f d^3 (curl(u_f)/2 - w) of a "
+                        "sphere at low rotational Reynolds number, implicit in the DEM; the particles' torque is not "
+                        "returned to the fluid",
+         .default_value = Value{false}});
   s.add({.key = "coupling.min_porosity", .type = ValueType::real,
          .description = "Lower bound of eps; cells where the particles would leave less are clipped to it, with a "
                         "warning and the count in `porosity_clipped_cells`",
@@ -82,6 +87,7 @@ FluidParticleCoupling::FluidParticleCoupling(const CaseParameters& p, DemModule&
       archimedes_(p.string("coupling.pressure_gradient") == "hydrostatic"),
       virtual_mass_(p.boolean("coupling.virtual_mass")),
       vm_coefficient_(p.real("coupling.virtual_mass_coefficient")),
+      torque_(p.boolean("coupling.torque")),
       previous_time_(std::numeric_limits<double>::quiet_NaN()),
       drag_(coupling::DragModel::stokes),
       drag_on_(p.string("coupling.drag") != "none"),
@@ -115,6 +121,7 @@ std::string FluidParticleCoupling::description() const {
     << " (implicit in the DEM)"
     << (pressure_gradient_ ? ", pressure gradient" : archimedes_ ? ", Archimedes buoyancy" : "");
   if (virtual_mass_) s << ", virtual mass (C_vm = " << vm_coefficient_ << ", implicit)";
+  if (torque_) s << ", rotational drag torque (implicit)";
   s << "; DEM sub-cycled";
   return s.str();
 }
@@ -127,13 +134,12 @@ void FluidParticleCoupling::setup(State& state) {
       state.fields.add(g, TwoPhaseFlow::particle_drag_name(d), static_cast<FieldLocation>(1 + d), false);
     }
   solid_ = pressure_ = beta_cells_ = g.make_field(0.0);
-  if (virtual_mass_)
-    for (int d = 0; d < 3; ++d) {
-      // the fluid velocity of the last step, for du_f/dt: part of the state (a restart
-      // continues with it)
-      state.fields.add(g, previous_velocity_name(d), static_cast<FieldLocation>(1 + d), true);
-      velocity_cells_[static_cast<std::size_t>(d)] = g.make_field(0.0);
-    }
+  for (int d = 0; d < 3; ++d) {
+    // the fluid velocity of the last step, for du_f/dt: part of the state (a restart
+    // continues with it)
+    if (virtual_mass_) state.fields.add(g, previous_velocity_name(d), static_cast<FieldLocation>(1 + d), true);
+    if (virtual_mass_ || torque_) velocity_cells_[static_cast<std::size_t>(d)] = g.make_field(0.0);
+  }
   for (auto& f : force_cells_) f = g.make_field(0.0);
   state.particle_feedback = [this](State& s, double dt) { feedback(s, dt); };
   state.outputs.push_back({"porosity", 1, [&state](std::vector<double>& out) {
@@ -206,7 +212,7 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
   }
   const double rate_dt = state.time - previous_time_;
   const bool have_rate = virtual_mass_ && std::isfinite(previous_time_) && rate_dt > 0.0;
-  if (virtual_mass_) fluid_acceleration_inputs(state);
+  if (virtual_mass_ || torque_) fill_cell_velocity(state);
   const long n = static_cast<long>(p.size());
 #pragma omp parallel for schedule(static)
   for (long ii = 0; ii < n; ++ii) {
@@ -236,13 +242,21 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
       for (int c = 0; c < 3; ++c) du[c] += uf.dot(coupling::interpolate_gradient(g, velocity_cells_[static_cast<std::size_t>(c)], x));
       fvm = ma * du;
     }
+    Vec3 spin = Vec3::Zero();
+    double beta_r = 0.0;
+    if (torque_) {
+      beta_r = kPi * props_.mu(a) * 8.0 * r * r * r;  // pi mu d^3
+      spin = 0.5 * coupling::interpolate_curl(g, velocity_cells_[0], velocity_cells_[1], velocity_cells_[2], x);
+    }
     p.drag_beta[i] = beta;
+    p.rotation_beta[i] = beta_r;
     p.added_mass[i] = ma;
     for (int c = 0; c < 3; ++c) {
       p.fluid_velocity[3 * i + c] = uf[c];
       p.fluid_force[3 * i + c] = fp[c] + fvm[c];
       p.virtual_mass_force[3 * i + c] = fvm[c];
       p.step_start_velocity[3 * i + c] = v[c];
+      p.fluid_spin[3 * i + c] = spin[c];
     }
   }
   if (virtual_mass_) {
@@ -256,7 +270,7 @@ const char* FluidParticleCoupling::previous_velocity_name(int d) {
   return names[d];
 }
 
-void FluidParticleCoupling::fluid_acceleration_inputs(State& state) {
+void FluidParticleCoupling::fill_cell_velocity(State& state) {
   // cell-centred components of the face velocities, ghosts by the walls' zero gradient
   const Grid& g = state.grid;
   for (int d = 0; d < 3; ++d) {

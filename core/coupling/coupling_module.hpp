@@ -57,9 +57,9 @@ class FluidParticleCoupling : public Module {
   void feedback(State& state, double dt);
   void update_porosity(State& state);
   /// Face values along d of a cell density: the mean of the two cells (walls: 0).
-  /// Du_f/Dt at the particles (virtual mass): local rate from the velocity of the last
-  /// step, convective part (u_f . grad) u_f from the cell-centred velocity.
-  void fluid_acceleration_inputs(State& state);
+  /// The cell-centred fluid velocity, for the convective part (u_f . grad) u_f of the
+  /// virtual mass's Du_f/Dt and for the vorticity the torque needs.
+  void fill_cell_velocity(State& state);
   static const char* previous_velocity_name(int d);
   static void cells_to_faces(const Grid& g, const std::vector<double>& cell, std::vector<double>& face, int d);
 
@@ -69,6 +69,7 @@ class FluidParticleCoupling : public Module {
   bool archimedes_;         // -rho_f(alpha) V_p g instead
   bool virtual_mass_;       // C_vm rho_f V_p (Du_f/Dt - dv_p/dt), dv_p/dt implicit
   double vm_coefficient_;
+  bool torque_;             // rotational drag pi mu d^3 (curl u_f / 2 - w), implicit
   double previous_time_;    // of the fluid velocity kept for du_f/dt (NaN: none yet)
   std::array<std::vector<double>, 3> velocity_cells_;  // cell-centred u_f components (convective term)
   coupling::DragModel drag_;

@@ -91,4 +91,10 @@ Vec3 interpolate_gradient(const Grid& g, const std::vector<double>& f, const Vec
   return grad;
 }
 
+Vec3 interpolate_curl(const Grid& g, const std::vector<double>& ux, const std::vector<double>& uy,
+                      const std::vector<double>& uz, const Vec3& x) {
+  const Vec3 gx = interpolate_gradient(g, ux, x), gy = interpolate_gradient(g, uy, x), gz = interpolate_gradient(g, uz, x);
+  return Vec3(gz[1] - gy[2], gx[2] - gz[0], gy[0] - gx[1]);
+}
+
 }  // namespace demvof::coupling

@@ -23,5 +23,9 @@ double interpolate_cell(const Grid& g, const std::vector<double>& f, const Vec3&
 /// central differences (f[c] - f[c - stride]) / h, i.e. each component interpolated on its
 /// face grid. Exact for a field linear in x, y, z.
 Vec3 interpolate_gradient(const Grid& g, const std::vector<double>& f, const Vec3& x);
+/// Curl of the velocity whose cell-centred components are ux, uy, uz (ghosts filled), at
+/// x, from their interpolated gradients. Exact for a velocity linear in x, y, z.
+Vec3 interpolate_curl(const Grid& g, const std::vector<double>& ux, const std::vector<double>& uy,
+                      const std::vector<double>& uz, const Vec3& x);
 
 }  // namespace demvof::coupling

@@ -218,10 +218,12 @@ void Engine::kick(double half_dt, double dt) {
       // translation: (m + m_a) dv/dt = F + F_fluid + beta (u_f - v)
       const double im = half_dt / (p_.mass[i] + p_.added_mass[i]), iI = half_dt / p_.inertia[i];
       const double relax = 1.0 / (1.0 + im * p_.drag_beta[i]);
+      // the fluid's rotational drag, implicit like the drag: I dw/dt = T + b_r (spin_f - w)
+      const double spin_relax = 1.0 / (1.0 + iI * p_.rotation_beta[i]);
       for (std::size_t c = 3 * i; c < 3 * i + 3; ++c) {
         const double uf = p_.fluid_velocity[c];
         p_.v[c] = (p_.v[c] + im * (p_.f[c] + p_.fluid_force[c] + p_.drag_beta[i] * uf)) * relax;
-        p_.w[c] += iI * p_.t[c];
+        p_.w[c] = (p_.w[c] + iI * (p_.t[c] + p_.rotation_beta[i] * p_.fluid_spin[c])) * spin_relax;
         if constexpr (Drift) p_.x[c] += dt * p_.v[c];
       }
     }
