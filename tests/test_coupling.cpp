@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <cstring>
 #include <numbers>
 
@@ -227,6 +228,48 @@ TEST(Coupling, TheRotationalDragTorqueSpinsASphereDownAtTheStokesRate) {
     }
     std::printf("[ torque   ] %s: worst |w - w_exact| / w0 = %.2e over 1 ms (%.1f tau)\n", on ? "on" : "off", worst, 0.001 / tau);
     EXPECT_LT(worst, 2e-3) << (on ? "with" : "without") << " the torque";
+  }
+}
+
+TEST(Coupling, TheMagnusLiftTurnsASpinningSinkingSphereAsTheAnalyticSolution) {
+  // The same 0.1 mm sphere, spinning at w = 5000 rad/s about x (torque off, so the spin
+  // stays), sinking from rest in still water with Stokes drag b = 3 pi mu d and Archimedes
+  // buoyancy. The lift c_M (u_f - v) x w, c_M = (pi/8) rho_f d^3, k = c_M w, gives
+  //   m v_y' = -k v_z - b v_y,   m v_z' = -G + k v_y - b v_z,   G = (rho_p - rho_f) V g,
+  // i.e. z = v_y + i v_z obeys z' = lambda z - i G / m, lambda = (-b + i k) / m, so
+  // z(t) = (i G / (m lambda)) (1 - exp(lambda t)): the sphere drifts sideways (+y) as it
+  // sinks. The run must follow it to 0.5 % of |z| at the end; without the lift v_y = 0.
+  const double d = 1e-4, mu = 2e-3, rp = 2500.0, rf = 1000.0, g = 9.81, w = 5000.0;
+  const double pi = std::numbers::pi, vol = pi / 6 * d * d * d, m = rp * vol;
+  const double b = 3 * pi * mu * d, k = pi / 8 * rf * d * d * d * w, G = (rp - rf) * vol * g;
+  const std::complex<double> lambda(-b / m, k / m), zp = std::complex<double>(0.0, G / m) / lambda;
+  for (bool on : {true, false}) {
+    const std::string text = test::read_file(std::string(DEMVOF_SOURCE_DIR) + "/cases/validation/sedimentation-re0.2.toml");
+    auto sim = make_simulation(test::parse(text, {"insertion.lattice_origin=[0.0025,0.0025,0.0025]", "time.end=0.002",
+                                                  "output.interval=0.002", "domain.cells=[4,4,8]", "coupling.model=\"one_way\"",
+                                                  "coupling.drag=\"stokes\"", "coupling.pressure_gradient=\"hydrostatic\"",
+                                                  std::string("coupling.magnus=") + (on ? "true" : "false")}),
+                               test::scratch_dir(on ? "magnus-on" : "magnus-off"));
+    sim->start("");
+    DemModule* dem = nullptr;
+    for (const auto& mod : sim->modules())
+      if (auto* q = dynamic_cast<DemModule*>(mod.get())) dem = q;
+    ASSERT_NE(dem, nullptr);
+    auto& p = dem->engine().particles();
+    p.w[0] = w;
+    double worst = 0.0;
+    std::complex<double> z_end;
+    while (sim->state().time < 0.002 - 1e-12) {
+      sim->advance_one_step();
+      const double t = sim->state().time;
+      const std::complex<double> z = zp * (1.0 - std::exp(lambda * t)), got(p.v[1], p.v[2]);
+      worst = std::max(worst, std::abs(got - z));
+      z_end = z;
+    }
+    std::printf("[ magnus   ] %s: v = (%.4e, %.4e) m/s, analytic (%.4e, %.4e), worst |v - v_exact| / |v_end| = %.2e\n",
+                on ? "on" : "off", p.v[1], p.v[2], z_end.real(), z_end.imag(), worst / std::abs(z_end));
+    if (on) EXPECT_LT(worst / std::abs(z_end), 5e-3);
+    else EXPECT_GT(worst / std::abs(z_end), 0.2);  // the lift is not small here: the test can tell
   }
 }
 

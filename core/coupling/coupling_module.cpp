@@ -61,6 +61,10 @@ void FluidParticleCoupling::register_keys(Schema& s) {
                         "sphere at low rotational Reynolds number, implicit in the DEM; the particles' torque is not "
                         "returned to the fluid",
          .default_value = Value{false}});
+  s.add({.key = "coupling.magnus", .type = ValueType::boolean,
+         .description = "Magnus lift of a spinning sphere, (pi/8) rho_f d^3 (u_f - v) x (w - curl(u_f)/2) (Rubinow & "
+                        "Keller 1961, particle Reynolds number below about 1), evaluated in every DEM sub-step",
+         .default_value = Value{false}});
   s.add({.key = "coupling.min_porosity", .type = ValueType::real,
          .description = "Lower bound of eps; cells where the particles would leave less are clipped to it, with a "
                         "warning and the count in `porosity_clipped_cells`",
@@ -88,6 +92,7 @@ FluidParticleCoupling::FluidParticleCoupling(const CaseParameters& p, DemModule&
       virtual_mass_(p.boolean("coupling.virtual_mass")),
       vm_coefficient_(p.real("coupling.virtual_mass_coefficient")),
       torque_(p.boolean("coupling.torque")),
+      magnus_(p.boolean("coupling.magnus")),
       previous_time_(std::numeric_limits<double>::quiet_NaN()),
       drag_(coupling::DragModel::stokes),
       drag_on_(p.string("coupling.drag") != "none"),
@@ -122,6 +127,7 @@ std::string FluidParticleCoupling::description() const {
     << (pressure_gradient_ ? ", pressure gradient" : archimedes_ ? ", Archimedes buoyancy" : "");
   if (virtual_mass_) s << ", virtual mass (C_vm = " << vm_coefficient_ << ", implicit)";
   if (torque_) s << ", rotational drag torque (implicit)";
+  if (magnus_) s << ", Magnus lift";
   s << "; DEM sub-cycled";
   return s.str();
 }
@@ -138,7 +144,7 @@ void FluidParticleCoupling::setup(State& state) {
     // the fluid velocity of the last step, for du_f/dt: part of the state (a restart
     // continues with it)
     if (virtual_mass_) state.fields.add(g, previous_velocity_name(d), static_cast<FieldLocation>(1 + d), true);
-    if (virtual_mass_ || torque_) velocity_cells_[static_cast<std::size_t>(d)] = g.make_field(0.0);
+    if (virtual_mass_ || torque_ || magnus_) velocity_cells_[static_cast<std::size_t>(d)] = g.make_field(0.0);
   }
   for (auto& f : force_cells_) f = g.make_field(0.0);
   state.particle_feedback = [this](State& s, double dt) { feedback(s, dt); };
@@ -212,7 +218,7 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
   }
   const double rate_dt = state.time - previous_time_;
   const bool have_rate = virtual_mass_ && std::isfinite(previous_time_) && rate_dt > 0.0;
-  if (virtual_mass_ || torque_) fill_cell_velocity(state);
+  if (virtual_mass_ || torque_ || magnus_) fill_cell_velocity(state);
   const long n = static_cast<long>(p.size());
 #pragma omp parallel for schedule(static)
   for (long ii = 0; ii < n; ++ii) {
@@ -244,10 +250,9 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
     }
     Vec3 spin = Vec3::Zero();
     double beta_r = 0.0;
-    if (torque_) {
-      beta_r = kPi * props_.mu(a) * 8.0 * r * r * r;  // pi mu d^3
-      spin = 0.5 * coupling::interpolate_curl(g, velocity_cells_[0], velocity_cells_[1], velocity_cells_[2], x);
-    }
+    if (torque_) beta_r = kPi * props_.mu(a) * 8.0 * r * r * r;  // pi mu d^3
+    if (torque_ || magnus_) spin = 0.5 * coupling::interpolate_curl(g, velocity_cells_[0], velocity_cells_[1], velocity_cells_[2], x);
+    p.magnus_coefficient[i] = magnus_ ? kPi * props_.rho(a) * r * r * r : 0.0;  // (pi/8) rho d^3
     p.drag_beta[i] = beta;
     p.rotation_beta[i] = beta_r;
     p.added_mass[i] = ma;

@@ -70,6 +70,7 @@ class FluidParticleCoupling : public Module {
   bool virtual_mass_;       // C_vm rho_f V_p (Du_f/Dt - dv_p/dt), dv_p/dt implicit
   double vm_coefficient_;
   bool torque_;             // rotational drag pi mu d^3 (curl u_f / 2 - w), implicit
+  bool magnus_;             // Rubinow-Keller lift (pi/8) rho_f d^3 (u_f - v) x (w - curl u_f / 2)
   double previous_time_;    // of the fluid velocity kept for du_f/dt (NaN: none yet)
   std::array<std::vector<double>, 3> velocity_cells_;  // cell-centred u_f components (convective term)
   coupling::DragModel drag_;

@@ -220,9 +220,19 @@ void Engine::kick(double half_dt, double dt) {
       const double relax = 1.0 / (1.0 + im * p_.drag_beta[i]);
       // the fluid's rotational drag, implicit like the drag: I dw/dt = T + b_r (spin_f - w)
       const double spin_relax = 1.0 / (1.0 + iI * p_.rotation_beta[i]);
+      // the Magnus lift depends on this sub-step's v and w, so it is evaluated here (explicit
+      // over a DEM sub-step, far below its time scale m / (c_M |w|))
+      double lift[3] = {0.0, 0.0, 0.0};
+      if (const double cm = p_.magnus_coefficient[i]; cm != 0.0) {
+        const std::size_t b = 3 * i;
+        const Vec3 ur(p_.fluid_velocity[b] - p_.v[b], p_.fluid_velocity[b + 1] - p_.v[b + 1], p_.fluid_velocity[b + 2] - p_.v[b + 2]);
+        const Vec3 wr(p_.w[b] - p_.fluid_spin[b], p_.w[b + 1] - p_.fluid_spin[b + 1], p_.w[b + 2] - p_.fluid_spin[b + 2]);
+        const Vec3 f = cm * ur.cross(wr);
+        lift[0] = f[0], lift[1] = f[1], lift[2] = f[2];
+      }
       for (std::size_t c = 3 * i; c < 3 * i + 3; ++c) {
         const double uf = p_.fluid_velocity[c];
-        p_.v[c] = (p_.v[c] + im * (p_.f[c] + p_.fluid_force[c] + p_.drag_beta[i] * uf)) * relax;
+        p_.v[c] = (p_.v[c] + im * (p_.f[c] + p_.fluid_force[c] + lift[c - 3 * i] + p_.drag_beta[i] * uf)) * relax;
         p_.w[c] = (p_.w[c] + iI * (p_.t[c] + p_.rotation_beta[i] * p_.fluid_spin[c])) * spin_relax;
         if constexpr (Drift) p_.x[c] += dt * p_.v[c];
       }

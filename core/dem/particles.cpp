@@ -11,7 +11,8 @@ void ParticleArrays::permute(const std::vector<std::size_t>& perm) {
       for (int c = 0; c < 3; ++c) tmp[3 * s + c] = (*a)[3 * perm[s] + c];
     a->swap(tmp);
   }
-  for (auto* a : {&radius, &mass, &inertia, &id, &band, &contacts, &drag_beta, &added_mass, &rotation_beta}) {
+  for (auto* a : {&radius, &mass, &inertia, &id, &band, &contacts, &drag_beta, &added_mass, &rotation_beta,
+                  &magnus_coefficient}) {
     tmp.resize(n);
     for (std::size_t s = 0; s < n; ++s) tmp[s] = (*a)[perm[s]];
     a->swap(tmp);

@@ -24,13 +24,15 @@ struct ParticleArrays {
   std::vector<double> step_start_velocity; ///< 3n: v at the start of the fluid step (the reaction's dv/dt)
   std::vector<double> rotation_beta;   ///< n: rotational drag, T = rotation_beta (fluid_spin - w), N m s
   std::vector<double> fluid_spin;      ///< 3n: half the fluid's vorticity at the particle, 1/s
+  std::vector<double> magnus_coefficient;  ///< n: c_M of the Magnus lift c_M (u_f - v) x (w - spin_f), kg
 
   std::size_t size() const { return radius.size(); }
   void resize(std::size_t n) {
     for (auto* a : {&x, &v, &w, &f, &t, &fluid_force, &fluid_velocity, &virtual_mass_force, &step_start_velocity,
                     &fluid_spin})
       a->assign(3 * n, 0.0);
-    for (auto* a : {&radius, &mass, &inertia, &id, &band, &contacts, &drag_beta, &added_mass, &rotation_beta}) a->assign(n, 0.0);
+    for (auto* a : {&radius, &mass, &inertia, &id, &band, &contacts, &drag_beta, &added_mass, &rotation_beta, &magnus_coefficient})
+      a->assign(n, 0.0);
   }
   /// Append one sphere at rest in rotation; returns its slot.
   std::size_t append(const double* pos, const double* vel, double r, double m, double inertia_, double id_,
@@ -50,6 +52,7 @@ struct ParticleArrays {
     drag_beta.push_back(0.0);
     added_mass.push_back(0.0);
     rotation_beta.push_back(0.0);
+    magnus_coefficient.push_back(0.0);
     radius.push_back(r);
     mass.push_back(m);
     inertia.push_back(inertia_);
