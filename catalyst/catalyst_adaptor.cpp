@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -55,6 +56,30 @@ std::string case_relative(const CaseParameters& p, const std::string& key, const
 }
 
 }  // namespace
+
+void read_history(const std::string& csv, double t_restart, double interval, std::vector<double>& times,
+                  std::map<std::string, std::vector<double>>& series) {
+  std::ifstream in(csv);
+  std::string line;
+  if (!std::getline(in, line)) return;
+  std::vector<std::string> names;
+  {
+    std::stringstream h(line);
+    for (std::string n; std::getline(h, n, ',');) names.push_back(n);
+  }
+  double next = 0.0;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::vector<double> v;
+    for (std::string c; std::getline(ls, c, ',');) v.push_back(std::strtod(c.c_str(), nullptr));
+    if (v.size() != names.size() || v[0] >= t_restart - 1e-12 * std::max(1.0, t_restart)) continue;
+    if (v[0] < next - 1e-9 * interval) continue;  // one row per interval
+    next = (std::floor(v[0] / interval + 1e-9) + 1.0) * interval;
+    times.push_back(v[0]);
+    for (std::size_t c = 2; c < names.size(); ++c) series[names[c]].push_back(v[c]);
+  }
+  for (auto& [name, v] : series) v.resize(times.size(), NAN);
+}
 
 std::string pipeline_dir() {
   if (const char* env = std::getenv("DEMVOF_PIPELINES"); env && *env) return env;
@@ -119,6 +144,8 @@ void CatalystAdaptor::on_start(const Simulation& sim) {
   if (!std::getenv("DEMVOF_CATALYST_VERBOSE")) vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_ERROR);
   impl_->runner = std::make_unique<PipelineRunner>(settings_.scripts, settings_.out_dir);
   next_time_ = sim.state().time;
+  if (sim.state().step > 0)
+    read_history(sim.out_dir() + "/timeseries.csv", sim.state().time, settings_.interval, impl_->times, impl_->series);
   // a script that fails on the first data stops the run before it starts
   if (!execute(sim, sim.compute_diagnostics(), true)) {
     impl_->runner->stop();

@@ -9,6 +9,7 @@
 //   impeller   the impeller and shaft turned to the current angle (empty without one)
 //   history    one point per execution with every diagnostic as point data, for charts
 // The pipelines run on a thread of their own (pipeline_runner.hpp).
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +33,12 @@ struct CatalystSettings {
   /// pause in ParaView holds the run at the execution it shows.
   bool asynchronous = true;
 };
+
+/// On a restart the chart goes on from the start: the history before `t_restart` read
+/// from the run's timeseries.csv (columns time, step, then the diagnostics), at most one
+/// row per `interval`, appended to `times` and `series`.
+void read_history(const std::string& csv, double t_restart, double interval, std::vector<double>& times,
+                  std::map<std::string, std::vector<double>>& series);
 
 /// Folder of the built-in pipeline scripts: $DEMVOF_PIPELINES, else the source tree's.
 std::string pipeline_dir();

@@ -7,7 +7,9 @@
 #include <vtkPointData.h>
 
 #include <cmath>
+#include <fstream>
 
+#include "catalyst/catalyst_adaptor.hpp"
 #include "catalyst/state_to_vtk.hpp"
 #include "geometry/rotating_impeller.hpp"
 #include "geometry/tank_geometry_module.hpp"
@@ -121,4 +123,25 @@ TEST(CatalystData, HistoryHasOnePointPerExecutionAndEverySeries) {
   EXPECT_TRUE(std::isnan(h->GetPointData()->GetArray("rsd")->GetTuple1(0)));
   EXPECT_EQ(h->GetPointData()->GetArray("vortex_depth")->GetTuple1(2), 0.002);
   EXPECT_EQ(h->GetPointData()->GetArray("time")->GetTuple1(1), 0.1);
+}
+
+TEST(CatalystData, ARestartedChartReadsItsHistoryFromTheTimeSeries) {
+  // rows every 0.04 s to 0.36 s; a restart at 0.3 s with a 0.1 s interval takes the first
+  // row of each interval before 0.3 s: t = 0, 0.12, 0.2 (0.28 is in the third interval)
+  const std::string dir = test::scratch_dir("history");
+  std::ofstream f(dir + "/timeseries.csv");
+  f << "time,step,rsd,vortex_depth\n";
+  for (int n = 0; n <= 9; ++n) f << 0.04 * n << "," << n << "," << 1.0 + n << "," << 0.001 * n << "\n";
+  f.close();
+  std::vector<double> t;
+  std::map<std::string, std::vector<double>> s;
+  catalyst::read_history(dir + "/timeseries.csv", 0.3, 0.1, t, s);
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_NEAR(t[0], 0.0, 1e-15);
+  EXPECT_NEAR(t[1], 0.12, 1e-15);
+  EXPECT_NEAR(t[2], 0.2, 1e-15);
+  ASSERT_EQ(s["rsd"].size(), 3u);
+  EXPECT_EQ(s["rsd"][2], 6.0);
+  EXPECT_EQ(s["vortex_depth"][1], 0.003);
+  EXPECT_EQ(s.count("step"), 0u);
 }
