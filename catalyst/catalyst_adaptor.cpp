@@ -1,12 +1,9 @@
 #include "catalyst/catalyst_adaptor.hpp"
 
-#include <vtkCellArray.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkImageData.h>
 #include <vtkLogger.h>
-#include <vtkPointData.h>
-#include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
 
@@ -25,7 +22,6 @@
 #include "catalyst/state_to_vtk.hpp"
 #include "common/error.hpp"
 #include "common/timer.hpp"
-#include "io/catalyst_keys.hpp"
 #include "solver/simulation.hpp"
 
 #ifndef DEMVOF_PIPELINE_SOURCE_DIR
