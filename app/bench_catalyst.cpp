@@ -39,7 +39,7 @@ int run_catalyst_bench(const BenchOptions& o) {
 
   struct Timing {
     double wall = 0.0, start = 0.0, loop = 0.0;  // all; set-up and first execution; the time loop
-    long steps = 0, executions = 0;
+    long executions = 0;
   };
   auto timed_run = [&](bool with_catalyst, const std::string& out) {
     Timing r;
@@ -60,7 +60,6 @@ int run_catalyst_bench(const BenchOptions& o) {
     r.start = seconds_since(t0);
     sim->run();
     r.wall = seconds_since(t0);
-    r.steps = sim->steps_this_run();
     // the loop: from the first step to the last, without the drain of the last images
     r.loop = r.wall - r.start - (adaptor ? adaptor->finish_seconds() : 0.0);
     if (adaptor) r.executions = adaptor->executions();

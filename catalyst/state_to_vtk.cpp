@@ -19,6 +19,13 @@ vtkSmartPointer<vtkDoubleArray> make_array(const std::string& name, int componen
   std::copy(v.begin(), v.end(), a->GetPointer(0));
   return a;
 }
+/// n points in double precision (the solver's own), to be set one by one.
+vtkSmartPointer<vtkPoints> double_points(vtkIdType n) {
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  pts->SetDataTypeToDouble();
+  pts->SetNumberOfPoints(n);
+  return pts;
+}
 }  // namespace
 
 std::vector<double> cell_to_point(const Grid& g, const std::vector<double>& c) {
@@ -57,9 +64,7 @@ vtkSmartPointer<vtkImageData> fluid_grid(const State& state) {
 
 vtkSmartPointer<vtkPolyData> particle_points(const ParticleView& p) {
   auto poly = vtkSmartPointer<vtkPolyData>::New();
-  auto pts = vtkSmartPointer<vtkPoints>::New();
-  pts->SetDataTypeToDouble();
-  pts->SetNumberOfPoints(static_cast<vtkIdType>(p.count));
+  auto pts = double_points(static_cast<vtkIdType>(p.count));
   auto verts = vtkSmartPointer<vtkCellArray>::New();
   for (std::size_t i = 0; i < p.count; ++i) {
     pts->SetPoint(static_cast<vtkIdType>(i), &p.position[3 * i]);
@@ -75,10 +80,8 @@ vtkSmartPointer<vtkPolyData> particle_points(const ParticleView& p) {
 
 vtkSmartPointer<vtkPolyData> surface_polydata(const SurfaceView& s) {
   auto poly = vtkSmartPointer<vtkPolyData>::New();
-  auto pts = vtkSmartPointer<vtkPoints>::New();
-  pts->SetDataTypeToDouble();
   const auto n = static_cast<vtkIdType>(s.points.size() / 3);
-  pts->SetNumberOfPoints(n);
+  auto pts = double_points(n);
   for (vtkIdType i = 0; i < n; ++i) pts->SetPoint(i, &s.points[static_cast<std::size_t>(3 * i)]);
   auto tris = vtkSmartPointer<vtkCellArray>::New();
   for (std::size_t t = 0; t + 2 < s.triangles.size(); t += 3) {
@@ -93,9 +96,7 @@ vtkSmartPointer<vtkPolyData> surface_polydata(const SurfaceView& s) {
 vtkSmartPointer<vtkPolyData> history_polydata(const std::vector<double>& times,
                                               const std::map<std::string, std::vector<double>>& series) {
   auto poly = vtkSmartPointer<vtkPolyData>::New();
-  auto pts = vtkSmartPointer<vtkPoints>::New();
-  pts->SetDataTypeToDouble();
-  pts->SetNumberOfPoints(static_cast<vtkIdType>(times.size()));
+  auto pts = double_points(static_cast<vtkIdType>(times.size()));
   auto line = vtkSmartPointer<vtkCellArray>::New();
   line->InsertNextCell(static_cast<int>(times.size()));
   for (std::size_t i = 0; i < times.size(); ++i) {

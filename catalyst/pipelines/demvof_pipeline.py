@@ -45,25 +45,39 @@ def render_view():
     return v
 
 
+def show_solid(view, source, colour, opacity=1.0):
+    """`source` drawn in one colour, no colour map."""
+    d = Show(source, view)
+    d.ColorArrayName = ["POINTS", ""]
+    d.DiffuseColor = d.AmbientColor = colour
+    d.Opacity = opacity
+    return d
+
+
+def show_coloured(view, source, array, preset, title):
+    """`source` coloured by a point array (name, or (name, "Magnitude")) with a titled
+    colour bar; returns the display, the colour map and the bar."""
+    d = Show(source, view)
+    name = array if isinstance(array, str) else array[0]
+    ColorBy(d, ("POINTS",) + ((array,) if isinstance(array, str) else tuple(array)))
+    lut = GetColorTransferFunction(name)
+    lut.ApplyPreset(preset, True)
+    d.SetScalarBarVisibility(view, True)
+    bar = GetScalarBar(lut, view)
+    bar.Title = title
+    bar.ComponentTitle = ""
+    bar.TitleColor = bar.LabelColor = [0.1, 0.1, 0.1]
+    return d, lut, bar
+
+
 def show_vessel(view, vessel, impeller):
-    d = Show(vessel, view)
-    d.Representation = "Surface"
-    d.DiffuseColor = [0.7, 0.7, 0.75]
-    d.AmbientColor = [0.7, 0.7, 0.75]
-    d.Opacity = 0.2
-    d.ColorArrayName = ["POINTS", ""]
-    d = Show(impeller, view)
-    d.Representation = "Surface"
-    d.DiffuseColor = [0.35, 0.35, 0.4]
-    d.ColorArrayName = ["POINTS", ""]
+    show_solid(view, vessel, [0.7, 0.7, 0.75], opacity=0.2)
+    show_solid(view, impeller, [0.35, 0.35, 0.4])
 
 
 def show_outline(view, fluid):
     """The domain's edges, for scale."""
-    d = Show(Outline(registrationName="domain_outline_%d" % id(view), Input=fluid), view)
-    d.DiffuseColor = [0.3, 0.3, 0.3]
-    d.AmbientColor = [0.3, 0.3, 0.3]
-    d.ColorArrayName = ["POINTS", ""]
+    show_solid(view, Outline(registrationName="domain_outline_%d" % id(view), Input=fluid), [0.3, 0.3, 0.3])
 
 
 def show_particles(view, particles):

@@ -20,11 +20,7 @@ surface.Isosurfaces = [0.5]
 surface.ComputeScalars = 0
 
 view = dp.render_view()
-d = Show(surface, view)
-d.Representation = "Surface"
-d.ColorArrayName = ["POINTS", ""]
-d.DiffuseColor = [0.45, 0.7, 0.95]
-d.Opacity = 0.55
+dp.show_solid(view, surface, [0.45, 0.7, 0.95], opacity=0.55)
 dp.show_vessel(view, vessel, impeller)
 dp.show_outline(view, fluid)
 dp.show_particles(view, particles)

@@ -36,22 +36,9 @@ surface_line.Isosurfaces = [0.5]
 
 view = dp.render_view()
 view.OrientationAxesVisibility = 0
-d = Show(plane, view)
-ColorBy(d, ("POINTS", "velocity", "Magnitude"))
-lut = GetColorTransferFunction("velocity")
-lut.ApplyPreset("Rainbow Uniform", True)
-d.SetScalarBarVisibility(view, True)
-bar = GetScalarBar(lut, view)
-bar.Title = "|u| (m/s)"
-bar.ComponentTitle = ""
-bar.TitleColor = bar.LabelColor = [0.1, 0.1, 0.1]
-a = Show(arrows, view)
-a.ColorArrayName = ["POINTS", ""]
-a.DiffuseColor = a.AmbientColor = [0.1, 0.1, 0.1]
-s = Show(surface_line, view)
-s.ColorArrayName = ["POINTS", ""]
-s.DiffuseColor = s.AmbientColor = [0.0, 0.0, 0.0]
-s.LineWidth = 2.5
+_, lut, _ = dp.show_coloured(view, plane, ("velocity", "Magnitude"), "Rainbow Uniform", "|u| (m/s)")
+dp.show_solid(view, arrows, [0.1, 0.1, 0.1])
+dp.show_solid(view, surface_line, [0.0, 0.0, 0.0]).LineWidth = 2.5
 label = dp.time_label(view)
 dp.png_extractor(view, "mid_slice")
 _placed = False

@@ -21,14 +21,7 @@ height.ResultArrayName = "height"
 height.Function = "coordsZ"
 
 view = dp.render_view()
-d = Show(height, view)
-ColorBy(d, ("POINTS", "height"))
-lut = GetColorTransferFunction("height")
-lut.ApplyPreset("Viridis (matplotlib)", True)
-d.SetScalarBarVisibility(view, True)
-bar = GetScalarBar(lut, view)
-bar.Title = "surface height z (m)"
-bar.TitleColor = bar.LabelColor = [0.1, 0.1, 0.1]
+_, lut, bar = dp.show_coloured(view, height, "height", "Viridis (matplotlib)", "surface height z (m)")
 bar.RangeLabelFormat = "%-#6.4g"
 dp.show_vessel(view, vessel, impeller)
 dp.show_outline(view, fluid)

@@ -144,7 +144,7 @@ void FluidParticleCoupling::setup(State& state) {
     // the fluid velocity of the last step, for du_f/dt: part of the state (a restart
     // continues with it)
     if (virtual_mass_) state.fields.add(g, previous_velocity_name(d), static_cast<FieldLocation>(1 + d), true);
-    if (virtual_mass_ || torque_ || magnus_) velocity_cells_[static_cast<std::size_t>(d)] = g.make_field(0.0);
+    if (uses_velocity_gradient()) velocity_cells_[static_cast<std::size_t>(d)] = g.make_field(0.0);
   }
   for (auto& f : force_cells_) f = g.make_field(0.0);
   state.particle_feedback = [this](State& s, double dt) { feedback(s, dt); };
@@ -218,7 +218,11 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
   }
   const double rate_dt = state.time - previous_time_;
   const bool have_rate = virtual_mass_ && std::isfinite(previous_time_) && rate_dt > 0.0;
-  if (virtual_mass_ || torque_ || magnus_) fill_cell_velocity(state);
+  const std::vector<double>* previous[3] = {nullptr, nullptr, nullptr};  // looked up once, not per particle
+  if (have_rate)
+    for (int d = 0; d < 3; ++d) previous[d] = &state.fields.get(previous_velocity_name(d));
+  const bool gradient = uses_velocity_gradient();
+  if (gradient) fill_cell_velocity(state);
   const long n = static_cast<long>(p.size());
 #pragma omp parallel for schedule(static)
   for (long ii = 0; ii < n; ++ii) {
@@ -236,22 +240,20 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
     Vec3 fp = Vec3::Zero();
     if (pressure_gradient_) fp = -vp * coupling::interpolate_gradient(g, pressure_, x);
     if (archimedes_) fp = -props_.rho(a) * vp * gravity_;
+    std::array<Vec3, 3> grad_u{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};  // rows: grad u_x, grad u_y, grad u_z
+    if (gradient) grad_u = coupling::interpolate_velocity_gradient(g, velocity_cells_[0], velocity_cells_[1], velocity_cells_[2], x);
     Vec3 fvm = Vec3::Zero();
     double ma = 0.0;
     if (virtual_mass_) {
       ma = vm_coefficient_ * props_.rho(a) * vp;
       Vec3 du = Vec3::Zero();  // Du_f/Dt = du/dt + (u . grad) u
-      if (have_rate)
-        du = (uf - coupling::interpolate_velocity(g, state.fields.get(previous_velocity_name(0)),
-                                                  state.fields.get(previous_velocity_name(1)),
-                                                  state.fields.get(previous_velocity_name(2)), x)) / rate_dt;
-      for (int c = 0; c < 3; ++c) du[c] += uf.dot(coupling::interpolate_gradient(g, velocity_cells_[static_cast<std::size_t>(c)], x));
+      if (have_rate) du = (uf - coupling::interpolate_velocity(g, *previous[0], *previous[1], *previous[2], x)) / rate_dt;
+      for (int c = 0; c < 3; ++c) du[c] += uf.dot(grad_u[static_cast<std::size_t>(c)]);
       fvm = ma * du;
     }
-    Vec3 spin = Vec3::Zero();
     double beta_r = 0.0;
     if (torque_) beta_r = kPi * props_.mu(a) * 8.0 * r * r * r;  // pi mu d^3
-    if (torque_ || magnus_) spin = 0.5 * coupling::interpolate_curl(g, velocity_cells_[0], velocity_cells_[1], velocity_cells_[2], x);
+    const Vec3 spin = 0.5 * coupling::curl(grad_u);  // zero when no model needs it
     p.magnus_coefficient[i] = magnus_ ? kPi * props_.rho(a) * r * r * r : 0.0;  // (pi/8) rho d^3
     p.drag_beta[i] = beta;
     p.rotation_beta[i] = beta_r;

@@ -56,11 +56,13 @@ class FluidParticleCoupling : public Module {
   /// eps from the particles' current positions (and, two-way, the reaction) into the state.
   void feedback(State& state, double dt);
   void update_porosity(State& state);
-  /// Face values along d of a cell density: the mean of the two cells (walls: 0).
-  /// The cell-centred fluid velocity, for the convective part (u_f . grad) u_f of the
-  /// virtual mass's Du_f/Dt and for the vorticity the torque needs.
+  /// The velocity gradient at the particles is needed: the convective part (u_f . grad) u_f
+  /// of the virtual mass's Du_f/Dt, the vorticity of the torque and the Magnus lift.
+  bool uses_velocity_gradient() const { return virtual_mass_ || torque_ || magnus_; }
+  /// The cell-centred fluid velocity the gradient is taken from.
   void fill_cell_velocity(State& state);
   static const char* previous_velocity_name(int d);
+  /// Face values along d of a cell density: the mean of the two cells (walls: 0).
   static void cells_to_faces(const Grid& g, const std::vector<double>& cell, std::vector<double>& face, int d);
 
   DemModule& dem_;
@@ -72,7 +74,7 @@ class FluidParticleCoupling : public Module {
   bool torque_;             // rotational drag pi mu d^3 (curl u_f / 2 - w), implicit
   bool magnus_;             // Rubinow-Keller lift (pi/8) rho_f d^3 (u_f - v) x (w - curl u_f / 2)
   double previous_time_;    // of the fluid velocity kept for du_f/dt (NaN: none yet)
-  std::array<std::vector<double>, 3> velocity_cells_;  // cell-centred u_f components (convective term)
+  std::array<std::vector<double>, 3> velocity_cells_;  // cell-centred u_f components (velocity gradient)
   coupling::DragModel drag_;
   bool drag_on_;
   coupling::KernelOptions kernel_;

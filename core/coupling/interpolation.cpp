@@ -91,10 +91,15 @@ Vec3 interpolate_gradient(const Grid& g, const std::vector<double>& f, const Vec
   return grad;
 }
 
+std::array<Vec3, 3> interpolate_velocity_gradient(const Grid& g, const std::vector<double>& ux,
+                                                  const std::vector<double>& uy, const std::vector<double>& uz,
+                                                  const Vec3& x) {
+  return {interpolate_gradient(g, ux, x), interpolate_gradient(g, uy, x), interpolate_gradient(g, uz, x)};
+}
+
 Vec3 interpolate_curl(const Grid& g, const std::vector<double>& ux, const std::vector<double>& uy,
                       const std::vector<double>& uz, const Vec3& x) {
-  const Vec3 gx = interpolate_gradient(g, ux, x), gy = interpolate_gradient(g, uy, x), gz = interpolate_gradient(g, uz, x);
-  return Vec3(gz[1] - gy[2], gx[2] - gz[0], gy[0] - gx[1]);
+  return curl(interpolate_velocity_gradient(g, ux, uy, uz, x));
 }
 
 }  // namespace demvof::coupling

@@ -6,6 +6,7 @@
 // wall the stencil reaches into them, which is how the wall condition enters. A point on
 // a periodic axis is wrapped into the domain; a point beyond a wall is clamped into the
 // padded box.
+#include <array>
 #include <vector>
 
 #include "grid/grid.hpp"
@@ -23,8 +24,17 @@ double interpolate_cell(const Grid& g, const std::vector<double>& f, const Vec3&
 /// central differences (f[c] - f[c - stride]) / h, i.e. each component interpolated on its
 /// face grid. Exact for a field linear in x, y, z.
 Vec3 interpolate_gradient(const Grid& g, const std::vector<double>& f, const Vec3& x);
+/// Gradient of the velocity whose cell-centred components are ux, uy, uz (ghosts filled),
+/// at x: row c is grad u_c (interpolate_gradient of each). Exact for a linear velocity.
+std::array<Vec3, 3> interpolate_velocity_gradient(const Grid& g, const std::vector<double>& ux,
+                                                  const std::vector<double>& uy, const std::vector<double>& uz,
+                                                  const Vec3& x);
+/// The curl of a velocity from its gradient (rows grad u_x, grad u_y, grad u_z).
+inline Vec3 curl(const std::array<Vec3, 3>& grad) {
+  return Vec3(grad[2][1] - grad[1][2], grad[0][2] - grad[2][0], grad[1][0] - grad[0][1]);
+}
 /// Curl of the velocity whose cell-centred components are ux, uy, uz (ghosts filled), at
-/// x, from their interpolated gradients. Exact for a velocity linear in x, y, z.
+/// x. Exact for a velocity linear in x, y, z.
 Vec3 interpolate_curl(const Grid& g, const std::vector<double>& ux, const std::vector<double>& uy,
                       const std::vector<double>& uz, const Vec3& x);
 

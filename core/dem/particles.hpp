@@ -2,6 +2,7 @@
 // Spheres as a structure of arrays: every per-particle quantity is a contiguous array
 // indexed by the particle's slot. Slots are permuted by the neighbour search (cell
 // order, for memory locality); `id` stays with the particle.
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -27,42 +28,22 @@ struct ParticleArrays {
   std::vector<double> magnus_coefficient;  ///< n: c_M of the Magnus lift c_M (u_f - v) x (w - spin_f), kg
 
   std::size_t size() const { return radius.size(); }
-  void resize(std::size_t n) {
-    for (auto* a : {&x, &v, &w, &f, &t, &fluid_force, &fluid_velocity, &virtual_mass_force, &step_start_velocity,
-                    &fluid_spin})
-      a->assign(3 * n, 0.0);
-    for (auto* a : {&radius, &mass, &inertia, &id, &band, &contacts, &drag_beta, &added_mass, &rotation_beta, &magnus_coefficient})
-      a->assign(n, 0.0);
-  }
+  void resize(std::size_t n);
   /// Append one sphere at rest in rotation; returns its slot.
   std::size_t append(const double* pos, const double* vel, double r, double m, double inertia_, double id_,
-                     double band_) {
-    for (int d = 0; d < 3; ++d) {
-      x.push_back(pos[d]);
-      v.push_back(vel[d]);
-      w.push_back(0.0);
-      f.push_back(0.0);
-      t.push_back(0.0);
-      fluid_force.push_back(0.0);
-      fluid_velocity.push_back(0.0);
-      virtual_mass_force.push_back(0.0);
-      step_start_velocity.push_back(0.0);
-      fluid_spin.push_back(0.0);
-    }
-    drag_beta.push_back(0.0);
-    added_mass.push_back(0.0);
-    rotation_beta.push_back(0.0);
-    magnus_coefficient.push_back(0.0);
-    radius.push_back(r);
-    mass.push_back(m);
-    inertia.push_back(inertia_);
-    id.push_back(id_);
-    band.push_back(band_);
-    contacts.push_back(0.0);
-    return radius.size() - 1;
-  }
+                     double band_);
   /// Apply a permutation: new slot s holds the particle of old slot perm[s].
   void permute(const std::vector<std::size_t>& perm);
+
+ private:
+  // every per-particle array in one of two lists, so that resize, append and permute
+  // cannot miss one: 3 components per particle, and one
+  std::array<std::vector<double>*, 10> vector_arrays() {
+    return {&x, &v, &w, &f, &t, &fluid_force, &fluid_velocity, &virtual_mass_force, &step_start_velocity, &fluid_spin};
+  }
+  std::array<std::vector<double>*, 10> scalar_arrays() {
+    return {&radius, &mass, &inertia, &id, &band, &contacts, &drag_beta, &added_mass, &rotation_beta, &magnus_coefficient};
+  }
 };
 
 }  // namespace demvof::dem
