@@ -248,12 +248,30 @@ std::vector<nlohmann::json> bench_stirred_tank(const std::string& cases_dir, int
   out.push_back(run);
   return out;
 }
+// Cost of each turbulence model per cell-step against laminar, on the flat unbaffled
+// tank at 4 mm and 400 rpm after 10 warm-up steps (the flow is moving); laminar runs
+// first and again last, so that the machine's drift shows in the same run.
+std::vector<nlohmann::json> bench_turbulence(const std::string& cases_dir, int steps, const std::string& cells) {
+  std::vector<nlohmann::json> out;
+  double laminar = 0.0;
+  for (const char* model : {"laminar", "k_epsilon", "rsm", "wale", "laminar"}) {
+    std::vector<std::string> o = {"output.progress_interval=1e9", std::string("turbulence.model=\"") + model + "\""};
+    if (!cells.empty()) o.push_back("domain.cells=" + cells);
+    nlohmann::json run = fluid_run(std::string("tank-") + model, "", steps, 0.0, cases_dir + "/flat-unbaffled.toml", o);
+    const double rate = run["cell_steps_per_s"].get<double>();
+    if (laminar == 0.0) laminar = rate;
+    run["cost_vs_laminar"] = laminar / rate;
+    out.push_back(run);
+  }
+  return out;
+}
 }  // namespace
 
 int run_bench(const BenchOptions& o) {
   if (o.name == "catalyst") return run_catalyst_bench(o);
-  if (o.name != "vof" && o.name != "dem" && o.name != "fluid" && o.name != "pressure" && o.name != "stirred-tank") {
-    std::fprintf(stderr, "demvof: error: unknown benchmark '%s' (known: vof, dem, fluid, pressure, stirred-tank, catalyst)\n",
+  if (o.name != "vof" && o.name != "dem" && o.name != "fluid" && o.name != "pressure" && o.name != "stirred-tank" &&
+      o.name != "turbulence") {
+    std::fprintf(stderr, "demvof: error: unknown benchmark '%s' (known: vof, dem, fluid, pressure, stirred-tank, turbulence, catalyst)\n",
                  o.name.c_str());
     return kExitBadInput;
   }
@@ -279,6 +297,12 @@ int run_bench(const BenchOptions& o) {
       out["benchmarks"].push_back(b);
     } else if (o.name == "stirred-tank") {
       for (nlohmann::json b : bench_stirred_tank(std::string(DEMVOF_SOURCE_DIR) + "/cases/stirred-tank", o.steps_set ? o.steps : 10)) {
+        b["threads"] = t;
+        out["benchmarks"].push_back(b);
+      }
+    } else if (o.name == "turbulence") {
+      const std::string cells = o.cells_set ? "[" + std::to_string(o.cells) + "," + std::to_string(o.cells) + "," + std::to_string(o.cells * 13 / 10) + "]" : "";
+      for (nlohmann::json b : bench_turbulence(std::string(DEMVOF_SOURCE_DIR) + "/cases/stirred-tank", o.steps_set ? o.steps : 20, cells)) {
         b["threads"] = t;
         out["benchmarks"].push_back(b);
       }
@@ -321,6 +345,7 @@ int run_bench(const BenchOptions& o) {
                     b["sim_s_per_wall_h"].get<double>(), b["pressure_iterations_per_step"].get<double>(),
                     b["cells"].get<double>(), b["steps"].get<int>(), b["wall_s"].get<double>());
         for (const auto& [part, v] : b["share"].items()) std::printf(" %s %.0f%%", part.c_str(), 100.0 * v.get<double>());
+        if (b.contains("cost_vs_laminar")) std::printf("  cost x%.2f laminar", b["cost_vs_laminar"].get<double>());
         std::printf("\n");
       } else if (b.contains("cell_steps_per_s"))
         std::printf("%-24s %2d threads  %.3e cell-steps/s  x%.2f  (%g cells, %d steps, %.3f s)\n",

@@ -43,12 +43,12 @@ int main(int argc, char** argv) {
 
   BenchOptions bench;
   auto* bench_cmd = cli.add_subcommand("bench", "Run a named benchmark and print its throughput");
-  bench_cmd->add_option("name", bench.name, "Benchmark: vof, dem, fluid, pressure, stirred-tank, catalyst")->required();
+  bench_cmd->add_option("name", bench.name, "Benchmark: vof, dem, fluid, pressure, stirred-tank, turbulence, catalyst")->required();
   bench_cmd->add_option("--particles", bench.particles, "Spheres of the dem benchmark")->check(CLI::PositiveNumber);
   bench_cmd->add_option("--phase", bench.phase, "dem: dilute, bed or both")->check(CLI::IsMember({"dilute", "bed", "both"}));
   bench_cmd->add_option("--threads", bench.threads, "OpenMP threads")->check(CLI::PositiveNumber);
   bench_cmd->add_flag("--json", bench.json, "One JSON object on stdout");
-  auto* cells_opt = bench_cmd->add_option("--cells", bench.cells, "Cells per axis (vof; fluid: the larger box, default 128)")->check(CLI::Range(8, 1024));
+  auto* cells_opt = bench_cmd->add_option("--cells", bench.cells, "Cells per axis (vof; fluid: the larger box, default 128; turbulence: the tank across, default 50)")->check(CLI::Range(8, 1024));
   auto* steps_opt = bench_cmd->add_option("--steps", bench.steps, "Steps to time (vof default 20; use 2000 for dem; fluid boxes 10)")->check(CLI::PositiveNumber);
   auto* end_opt = bench_cmd->add_option("--end", bench.end_time, "fluid: simulated end time of the dam break (s); catalyst: of the case (default 1)")->check(CLI::PositiveNumber);
   bench_cmd->add_option("--case", bench.case_file, "catalyst: the case to time (default cases/demo.toml)")->check(CLI::ExistingFile);

@@ -32,6 +32,10 @@ add_library(demvof_core STATIC
   coupling/porosity_kernel.cpp
   coupling/interpolation.cpp
   coupling/coupling_module.cpp
+  turbulence/wall_layout.cpp
+  turbulence/cell_transport.cpp
+  turbulence/realizability.cpp
+  turbulence/turbulence_module.cpp
   io/hdf5_file.cpp
   io/checkpoint.cpp
   io/field_writer.cpp

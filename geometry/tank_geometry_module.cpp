@@ -1,6 +1,10 @@
 #include "geometry/tank_geometry_module.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <memory>
+#include <sstream>
 
 #include "common/timer.hpp"
 #include "geometry/surface_view.hpp"
@@ -9,9 +13,15 @@
 
 namespace demvof::geometry {
 
-TankGeometry::TankGeometry(const CaseParameters& p) : params_(p) {}
+TankGeometry::TankGeometry(const CaseParameters& p)
+    : params_(p), vessel_omega_(p.string("geometry.rotation") == "anticlockwise" ? p.real("geometry.vessel_speed") : -p.real("geometry.vessel_speed")) {}
 
-std::string TankGeometry::description() const { return describe(parts_); }
+std::string TankGeometry::description() const {
+  std::ostringstream s;
+  s << describe(parts_);
+  if (vessel_omega_ != 0.0) s << "; the vessel turns at " << vessel_omega_ * 60.0 / (2.0 * 3.14159265358979323846) << " rpm (moving walls)";
+  return s.str();
+}
 
 void TankGeometry::setup(State& state) {
   if (!state.fields.has(TwoPhaseFlow::open_fraction_name(0)))
@@ -23,6 +33,10 @@ void TankGeometry::setup(State& state) {
   voxels_ = voxelize_tank(parts_, state.grid, static_cast<int>(params_.integer("geometry.subsamples")), !rotating);
   voxelise_seconds_ = seconds_since(t0);
   classify(state.grid);
+  // the solids close their faces now, before any module prepares (the turbulence model
+  // finds its walls from them); they are not checkpointed, so every run sets them
+  apply_open_fractions(state);
+  if (vessel_omega_ != 0.0) register_turning_vessel(state);
   // the share of each cell open to the fluid (exact volumes), for output and pipelines
   state.outputs.push_back({"open_fraction", 1, [this, &state](std::vector<double>& out) {
     const Grid& g = state.grid;
@@ -125,16 +139,107 @@ void TankGeometry::classify(const Grid& g) {
 
 void TankGeometry::initialize(State& state) {
   // no liquid in solid cells (the initial shape knows nothing of solids)
+  // (a turning vessel keeps it: its solid moves as a rigid body of fluid that trades
+  // liquid with the cells along the wall, so it starts with the level of the rest)
+  if (vessel_omega_ != 0.0) return;
   auto& alpha = state.fields.get("alpha");
   for (std::size_t c = 0; c < alpha.size(); ++c)
     if (!fluid_[c]) alpha[c] = 0.0;
 }
 
-void TankGeometry::prepare(State& state) {
+void TankGeometry::apply_open_fractions(State& state) const {
   for (int d = 0; d < 3; ++d) {
     auto& open = state.fields.get(TwoPhaseFlow::open_fraction_name(d));
     for (std::size_t f = 0; f < open.size(); ++f) open[f] = std::min(open[f], open_[static_cast<std::size_t>(d)][f]);
   }
+}
+
+void TankGeometry::register_turning_vessel(State& state) const {
+  // A turning vessel: its faces stay closed, and every closed face holds the velocity of
+  // the turning solid, those between fluid and solid cells included. Moving only the
+  // faces inside the solid was tried first: the static staircase of a round wall then
+  // acts as a ring of small baffles and held the liquid at a quarter of the wall's speed
+  // (20 cells across). The solid's velocity comes from a stream function on the cell
+  // corners, psi = -omega F(r) / 2 with F = r^2 up to R + h (solid-body rotation through
+  // the wall and the floor beneath) tapering smoothly to a constant by R + 3h, so that it
+  // is zero at the sides of the box: differences of psi make it exactly divergence-free
+  // in every cell of the MAC grid, which keeps the VOF bounded where it carries liquid
+  // through the solid next to the wall.
+  const Grid& g = state.grid;
+  const Vec3 axis = parts_.vessel.bottom_centre;
+  const double h = g.h(), R = 0.5 * parts_.vessel.diameter;
+  const double r1 = R + h;
+  double room = std::numeric_limits<double>::max();
+  for (int d = 0; d < 2; ++d)
+    room = std::min({room, axis[d] - g.origin()[d], g.origin()[d] + g.extent()[d] - axis[d]});
+  const double r2 = std::min(R + 3.0 * h, room - 0.5 * h);
+  if (!(r2 > r1 + 0.5 * h))
+    params_.fail("geometry.vessel_speed", "a turning vessel needs two cells of solid between its wall and the sides of the box");
+  // F(r) = r^2 to r1; F' = 2 r s(r) with s falling from 1 to 0 as a half cosine to r2
+  const auto F = [r1, r2](double r) {
+    if (r <= r1) return r * r;
+    const double top = std::min(r, r2);
+    const int n = 64;
+    double sum = 0.0;
+    for (int m = 0; m < n; ++m) {
+      const double q = r1 + (m + 0.5) * (top - r1) / n;
+      sum += 2.0 * q * 0.5 * (1.0 + std::cos(3.14159265358979323846 * (q - r1) / (r2 - r1)));
+    }
+    return r1 * r1 + sum * (top - r1) / n;
+  };
+  const auto psi = [&](int i, int j) {
+    const double x = g.origin()[0] + i * h - axis[0], y = g.origin()[1] + j * h - axis[1];
+    return -0.5 * vessel_omega_ * F(std::hypot(x, y));
+  };
+  std::vector<double> corner(static_cast<std::size_t>((g.nx() + 1) * (g.ny() + 1)));
+  for (int j = 0; j <= g.ny(); ++j)
+    for (int i = 0; i <= g.nx(); ++i) corner[static_cast<std::size_t>(i + (g.nx() + 1) * j)] = psi(i, j);
+  const auto at = [&](int i, int j) { return corner[static_cast<std::size_t>(i + (g.nx() + 1) * j)]; };
+  for (int d = 0; d < 3; ++d) {
+    auto& us = state.fields.add(g, TwoPhaseFlow::solid_velocity_name(d), FieldLocation(1 + d), false);
+    std::fill(us.begin(), us.end(), 0.0);
+    if (d == 2) continue;  // the solid turns in the horizontal plane
+    for (int k = 0; k < g.nz(); ++k)
+      for (int j = 0; j < g.ny() + (d == 1); ++j)
+        for (int i = 0; i < g.nx() + (d == 0); ++i) {
+          // u_x = d psi / dy on x-faces, u_y = -d psi / dx on y-faces
+          us[static_cast<std::size_t>(g.index(i, j, k))] = d == 0 ? (at(i, j + 1) - at(i, j)) / h : -(at(i + 1, j) - at(i, j)) / h;
+        }
+  }
+}
+
+TankGeometry::SurfaceHeights TankGeometry::surface_heights(const State& state) const {
+  // The liquid surface of each column inside the vessel: the bottom of its lowest fluid
+  // cell plus the liquid its fluid cells hold (alpha h each). The centre is the mean
+  // over the columns within h of the axis, the wall the mean over the ring of columns
+  // between 2h and h inside the wall.
+  const Grid& g = state.grid;
+  const auto& alpha = state.fields.get("alpha");
+  const Vec3 axis = parts_.vessel.bottom_centre;
+  const double R = 0.5 * parts_.vessel.diameter, h = g.h();
+  double centre = 0.0, wall = 0.0;
+  int nc = 0, nw = 0;
+  for (int j = 0; j < g.ny(); ++j)
+    for (int i = 0; i < g.nx(); ++i) {
+      const Vec3 x = g.cell_centre(i, j, 0);
+      const double r = std::hypot(x[0] - axis[0], x[1] - axis[1]);
+      const bool at_centre = r <= h, at_wall = r >= R - 2.0 * h && r <= R - h;
+      if (!at_centre && !at_wall) continue;
+      double liquid = 0.0, bottom = -1.0;
+      for (int k = 0; k < g.nz(); ++k) {
+        const std::size_t c = static_cast<std::size_t>(g.index(i, j, k));
+        if (!fluid_[c]) continue;
+        if (bottom < 0.0) bottom = g.origin()[2] + k * h;
+        liquid += std::clamp(alpha[c], 0.0, 1.0) * h;
+      }
+      if (bottom < 0.0) continue;
+      if (at_centre) centre += bottom + liquid, ++nc;
+      else wall += bottom + liquid, ++nw;
+    }
+  SurfaceHeights s;
+  s.valid = nc > 0 && nw > 0;
+  if (s.valid) s.centre = centre / nc, s.wall = wall / nw;
+  return s;
 }
 
 void TankGeometry::diagnostics(const State& state, Diagnostics& out) const {
@@ -146,6 +251,15 @@ void TankGeometry::diagnostics(const State& state, Diagnostics& out) const {
   out.emplace_back("solid_volume", solid * g.cell_volume());
   out.emplace_back("staircase_volume_error", staircase_error_);
   out.emplace_back("voxelise_seconds", voxelise_seconds_);
+  if (state.fields.has("alpha")) {
+    // the vortex depth: wall-minus-centre height of the free surface
+    const SurfaceHeights s = surface_heights(state);
+    if (s.valid) {
+      out.emplace_back("surface_centre_z", s.centre);
+      out.emplace_back("surface_wall_z", s.wall);
+      out.emplace_back("vortex_depth", s.wall - s.centre);
+    }
+  }
 }
 
 }  // namespace demvof::geometry

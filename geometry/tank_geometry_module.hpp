@@ -24,7 +24,12 @@ class TankGeometry : public Module {
   std::string description() const override;
   void setup(State& state) override;
   void initialize(State& state) override;
-  void prepare(State& state) override;
+  /// The liquid surface height (m) at the axis and by the wall (see surface_heights()).
+  struct SurfaceHeights {
+    bool valid = false;
+    double centre = 0.0, wall = 0.0;
+  };
+  SurfaceHeights surface_heights(const State& state) const;
   void advance(State& /*state*/, double /*dt*/) override {}
   void diagnostics(const State& state, Diagnostics& out) const override;
 
@@ -36,7 +41,10 @@ class TankGeometry : public Module {
   std::array<std::vector<double>, 3> open_;      // per face: 1 open, 0 closed
   double staircase_error_ = 0.0;
   double voxelise_seconds_ = 0.0;
+  double vessel_omega_ = 0.0;  // rad/s, positive anticlockwise seen from above
   void classify(const Grid& g);
+  void apply_open_fractions(State& state) const;
+  void register_turning_vessel(State& state) const;
 };
 
 }  // namespace demvof::geometry

@@ -22,6 +22,7 @@ add_executable(demvof_tests
   test_porosity_kernel.cpp
   test_coupling.cpp
   test_tank_geometry.cpp
+  test_turbulence.cpp
 )
 target_link_libraries(demvof_tests PRIVATE demvof_core demvof_geometry GTest::gtest_main demvof_warnings)
 target_compile_definitions(demvof_tests PRIVATE
@@ -36,6 +37,13 @@ endif()
 # would then steal each other's cores (measured 5x slower); passive waiting sleeps.
 set(DEMVOF_TEST_ENV "OMP_WAIT_POLICY=PASSIVE")
 gtest_discover_tests(demvof_tests PROPERTIES LABELS unit ENVIRONMENT "${DEMVOF_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+
+# Long physics runs written as GoogleTest cases (label validation, in their short form).
+add_executable(demvof_validation_tests test_rotating_tank.cpp)
+target_link_libraries(demvof_validation_tests PRIVATE demvof_core demvof_geometry GTest::gtest_main demvof_warnings)
+target_compile_definitions(demvof_validation_tests PRIVATE DEMVOF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(demvof_validation_tests PROPERTIES LABELS validation TIMEOUT 900 ENVIRONMENT "${DEMVOF_TEST_ENV}"
+                     DISCOVERY_TIMEOUT 60)
 
 # The data set test_io leaves behind is read by ParaView itself.
 add_test(NAME io_write_paraview_dataset

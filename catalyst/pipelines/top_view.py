@@ -43,7 +43,7 @@ def catalyst_execute(info):
     if height.GetDataInformation().GetNumberOfPoints() > 0:
         top = height.PointData["height"].GetRange()[1]
         h = dp.cell_size(fluid)
-        depth = dp.field_value(fluid, "vortex_depth", 0.0)
+        depth = dp.field_value(fluid, "vortex_depth", dp.field_value(fluid, "surface_height_range", 0.0))
         lut.RescaleTransferFunction(top - max(1.2 * depth, 4.0 * h), top)
     if dp.extract_due(info):
         dp.save_extract("top_view", height, info, "vtp")

@@ -248,6 +248,13 @@ CaseParameters load_case_text(const Schema& schema, const std::string& text, con
     if (spec.default_value) params.set(spec.key, *spec.default_value, Origin{name, 0, true});
   }
 
+  // 3b. Keys that say the same as another in other terms.
+  if (given.count("geometry.radius")) {
+    if (given.count("geometry.diameter"))
+      params.fail("geometry.radius", "give the vessel's radius or its diameter, not both");
+    params.set("geometry.diameter", Value{2.0 * params.real("geometry.radius")}, params.origin("geometry.radius"));
+  }
+
   // 4. Combinations.
   for (const auto& check : schema.checks()) check(params);
   return params;

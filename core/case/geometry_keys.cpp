@@ -81,6 +81,12 @@ void register_geometry_keys(Schema& s) {
   s.add({.key = "geometry.speed", .type = ValueType::real, .dim = Dimension::angular_velocity,
          .description = "Impeller speed N (\"400 rpm\")", .default_value = Value{400.0 * 2.0 * 3.14159265358979323846 / 60.0},
          .min = 0.0});
+  s.add({.key = "geometry.vessel_speed", .type = ValueType::real, .dim = Dimension::angular_velocity,
+         .description = "Speed at which the vessel itself turns about its axis, in the sense of `rotation` (\"60 rpm\", "
+                        "or omega in rad/s): its walls and floor move with omega x r; 0: the vessel stands still",
+         .default_value = Value{0.0}, .min = 0.0});
+  s.add({.key = "geometry.radius", .type = ValueType::real, .dim = Dimension::length,
+         .description = "Vessel radius, instead of `diameter` (T = 2 radius)", .min = 0.0, .min_exclusive = true});
   s.add({.key = "geometry.subsamples", .type = ValueType::integer,
          .description = "Sub-sample lines per cell edge for the face open fractions (cell solid fractions are exact)", .default_value = Value{4L}, .min = 1,
          .max = 32});
@@ -90,6 +96,8 @@ void register_geometry_keys(Schema& s) {
       p.fail("geometry.vessel_stl", "vessel = \"stl\" needs the STL file of the vessel's inside");
     if (p.string("geometry.impeller") == "stl" && p.string("geometry.impeller_stl").empty())
       p.fail("geometry.impeller_stl", "impeller = \"stl\" needs the STL file of the impeller");
+    if (p.real("geometry.vessel_speed") > 0.0 && p.integer("geometry.baffles") > 0)
+      p.fail("geometry.vessel_speed", "a turning vessel with baffles is not supported (its solids are voxelised once)");
     if (p.string("geometry.vessel") == "stl") return;  // sizes come from the mesh
     const Vec3 L = p.vec3("domain.size");
     const double T = p.real("geometry.diameter");

@@ -108,7 +108,7 @@ void add_fluid_diagnostics(const FluidDiagnosticsInput& in, Diagnostics& out) {
   out.emplace_back("level", g.origin()[2] + sum_alpha * dv / area);
   out.emplace_back("max_velocity", umax);
   out.emplace_back("kinetic_energy", ke);
-  out.emplace_back("vortex_depth", vortex_depth(g, alpha));
+  out.emplace_back("surface_height_range", vortex_depth(g, alpha));
 
   if (wants(in.report, "front_x")) {
     // Surge front on the floor, defined as the interFoam peer does: in the bottom cell

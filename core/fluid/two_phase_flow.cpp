@@ -10,6 +10,7 @@
 namespace demvof {
 
 namespace {
+constexpr const char* kTurbulentViscosity = "turbulent_viscosity";
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -186,6 +187,32 @@ const char* TwoPhaseFlow::particle_force_name(int d) {
   return names[d];
 }
 
+const char* TwoPhaseFlow::solid_velocity_name(int d) {
+  static const char* names[3] = {"solid_velocity_x", "solid_velocity_y", "solid_velocity_z"};
+  return names[d];
+}
+
+void TwoPhaseFlow::impose_wall_velocity(State& state) {
+  // the transport moved momentum between the faces inside a moving solid too; they get
+  // the solid's velocity back, which is what the next step's shear stresses read
+  const Grid& g = state.grid;
+  for (int c = 0; c < 3; ++c) {
+    double* u = state.fields.get(face_velocity_name(c)).data();
+    const double* us = state.fields.get(solid_velocity_name(c)).data();
+    const double* open = state.fields.get(open_fraction_name(c)).data();
+    for_faces(g, c, 0, g.n(c) + 1, [&](long f) {
+      if (open[f] <= 0.5) u[f] = us[f];
+    });
+  }
+}
+
+const char* TwoPhaseFlow::turbulent_stress_name(int i, int j) {
+  static const char* names[3][3] = {{"turbulent_stress_xx", "turbulent_stress_xy", "turbulent_stress_xz"},
+                                    {"turbulent_stress_xy", "turbulent_stress_yy", "turbulent_stress_yz"},
+                                    {"turbulent_stress_xz", "turbulent_stress_yz", "turbulent_stress_zz"}};
+  return names[i][j];
+}
+
 const char* TwoPhaseFlow::open_fraction_name(int d) {
   static const char* names[3] = {"open_fraction_x", "open_fraction_y", "open_fraction_z"};
   return names[d];
@@ -288,8 +315,12 @@ double TwoPhaseFlow::viscous_rate(const State& state) {
   const auto& alpha = state.fields.get("alpha");
   const double* a = alpha.data();
   const long n = static_cast<long>(alpha.size());
+  // the turbulence model's eddy viscosity (Pa s) joins the molecular one; its ghost and
+  // solid cells carry what makes the wall edges see the wall-function stress
+  const double* mt = state.fields.has(kTurbulentViscosity) ? state.fields.get(kTurbulentViscosity).data() : nullptr;
 #pragma omp parallel for
-  for (long c = 0; c < n; ++c) mu_cell_[static_cast<std::size_t>(c)] = props_.mu(std::clamp(a[c], 0.0, 1.0));
+  for (long c = 0; c < n; ++c)
+    mu_cell_[static_cast<std::size_t>(c)] = props_.mu(std::clamp(a[c], 0.0, 1.0)) + (mt ? mt[c] : 0.0);
   const double* m = mu_cell_.data();
   const auto mu = [m](long c) { return m[c]; };
   const double ih2 = 1.0 / (g.h() * g.h());
@@ -309,7 +340,7 @@ double TwoPhaseFlow::viscous_rate(const State& state) {
           for (int d = 0; d < 3; ++d) {
             if (d == c) continue;
             const long sd = g.stride(d);
-            for (const long e : {f, f + sd}) sum += 0.25 * (mu(e) + mu(e - sc) + mu(e - sd) + mu(e - sc - sd));
+            for (const long e : {f, f + sd}) sum += std::max(0.0, 0.25 * (mu(e) + mu(e - sc) + mu(e - sd) + mu(e - sc - sd)));
           }
           const double rho_f = 0.5 * (props_.rho(std::clamp(a[f - sc], 0.0, 1.0)) + props_.rho(std::clamp(a[f], 0.0, 1.0)));
           rate = std::max(rate, sum * ih2 / rho_f);
@@ -339,6 +370,12 @@ void TwoPhaseFlow::viscous_acceleration(const State& state) {
   const double* mu = mu_cell_.data();  // filled from this step's alpha by viscous_rate() in begin_step
   const double* a = alpha.data();
   const double* u[3] = {state.fields.get("u_x").data(), state.fields.get("u_y").data(), state.fields.get("u_z").data()};
+  // the explicit part of a Reynolds-stress model's stress (Pa), cell-centred, symmetric
+  const bool stressed = state.fields.has(turbulent_stress_name(0, 0));
+  const double* ts[3][3] = {};
+  if (stressed)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) ts[i][j] = state.fields.get(turbulent_stress_name(i, j)).data();
   for (int c = 0; c < 3; ++c) {
     const long sc = g.stride(c);
     double* acc = accel_[c].data();
@@ -356,13 +393,20 @@ void TwoPhaseFlow::viscous_acceleration(const State& state) {
           const long sd = g.stride(d);
           const double* ud = u[d];
           const long e0 = f, e1 = f + sd;  // edges at the low and high d-side of the face
-          const double mu0 = 0.25 * (mu[e0] + mu[e0 - sc] + mu[e0 - sd] + mu[e0 - sc - sd]);
-          const double mu1 = 0.25 * (mu[e1] + mu[e1 - sc] + mu[e1 - sd] + mu[e1 - sc - sd]);
+          const double mu0 = std::max(0.0, 0.25 * (mu[e0] + mu[e0 - sc] + mu[e0 - sd] + mu[e0 - sc - sd]));
+          const double mu1 = std::max(0.0, 0.25 * (mu[e1] + mu[e1 - sc] + mu[e1 - sd] + mu[e1 - sc - sd]));
           const double t0 = mu0 * ((uc[e0] - uc[e0 - sd]) + (ud[e0] - ud[e0 - sc])) * ih;
           const double t1 = mu1 * ((uc[e1] - uc[e1 - sd]) + (ud[e1] - ud[e1 - sc])) * ih;
           div += (t1 - t0) * ih;
+          if (stressed) {
+            const double* T = ts[c][d];
+            const double T0 = 0.25 * (T[e0] + T[e0 - sc] + T[e0 - sd] + T[e0 - sc - sd]);
+            const double T1 = 0.25 * (T[e1] + T[e1 - sc] + T[e1 - sd] + T[e1 - sc - sd]);
+            div += (T1 - T0) * ih;
+          }
         }
       }
+      if (stressed) div += (ts[c][c][f] - ts[c][c][f - sc]) * ih;
       const double rho_f = 0.5 * (props_.rho(a[f - sc]) + props_.rho(a[f]));
       acc[f] = div / rho_f;
     });
@@ -420,6 +464,7 @@ void TwoPhaseFlow::project(State& state, double dt) {
   const double* eo = eps_old_.data();  // face porosity of the step: the one the VOF uses
   const double ih = 1.0 / g.h();
   const bool porous = porous_;
+  const bool moving_walls = state.fields.has(solid_velocity_name(0));
   // beta = eps_f / rho_f on every face, boundary faces included (the solver uses them
   // on Dirichlet sides only)
   {
@@ -432,10 +477,12 @@ void TwoPhaseFlow::project(State& state, double dt) {
         const double rho_f = 0.5 * (props_.rho(a[f - sc]) + props_.rho(a[f]));
         b[f] = open[f] > 0.5 ? (porous ? 0.5 * (eo[f - sc] + eo[f]) : 1.0) / rho_f : 0.0;
       });
-      // a closed face carries nothing: the right-hand side must not see its predictor
+      // a closed face carries nothing but a moving solid's velocity: the right-hand side
+      // must not see its predictor
       double* uc = state.fields.get(face_velocity_name(c)).data();
+      const double* us = moving_walls ? state.fields.get(solid_velocity_name(c)).data() : nullptr;
       for_faces(g, c, 0, g.n(c) + 1, [&](long f) {
-        if (open[f] <= 0.5) uc[f] = 0.0;
+        if (open[f] <= 0.5) uc[f] = us ? us[f] : 0.0;
       });
     }
     pressure_->set_coefficients({&beta_[0], &beta_[1], &beta_[2]});
@@ -464,9 +511,10 @@ void TwoPhaseFlow::project(State& state, double dt) {
     const int lo = periodic ? 0 : (bc_.side[static_cast<std::size_t>(2 * c)] == FluidSide::open ? 0 : 1);
     const int hi = periodic ? g.n(c) : (bc_.side[static_cast<std::size_t>(2 * c + 1)] == FluidSide::open ? g.n(c) + 1 : g.n(c));
     const double* open = state.fields.get(open_fraction_name(c)).data();
+    const double* us = moving_walls ? state.fields.get(solid_velocity_name(c)).data() : nullptr;
     for_faces(g, c, lo, hi, [&](long f) {
       const double rho_f = 0.5 * (props_.rho(a[f - sc]) + props_.rho(a[f]));
-      u[f] = open[f] > 0.5 ? u[f] - dt * (pp[f] - pp[f - sc]) * ih / rho_f : 0.0;
+      u[f] = open[f] > 0.5 ? u[f] - dt * (pp[f] - pp[f - sc]) * ih / rho_f : (us ? us[f] : 0.0);
     });
   }
   bc_.fill_velocity_ghosts(g, {&state.fields.get("u_x"), &state.fields.get("u_y"), &state.fields.get("u_z")});
@@ -524,6 +572,7 @@ void TwoPhaseFlow::advance(State& state, double dt) {
   }
   project(state, dt);
   transport(state, dt);
+  if (state.fields.has(solid_velocity_name(0))) impose_wall_velocity(state);
   last_dt_ = dt;
 }
 

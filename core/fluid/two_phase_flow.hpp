@@ -77,6 +77,17 @@ class TwoPhaseFlow : public Module {
   /// is below 1/2, open with its full area otherwise. Fractional faces (cut cells) are
   /// not yet used as such.
   static const char* open_fraction_name(int d);
+  /// Registry name of a moving solid's velocity on faces along d ("solid_velocity_x",
+  /// ...), m/s: registered by a geometry whose solids move (a turning vessel); closed
+  /// faces carry it instead of zero. It must be discretely divergence-free in every
+  /// solid cell (the VOF carries what flows through), and its flux through the closed
+  /// faces of the fluid region must sum to zero.
+  static const char* solid_velocity_name(int d);
+  /// Registry name of component (i, j) of the turbulence model's explicit stress
+  /// ("turbulent_stress_xy", ...; symmetric), Pa, cell-centred: its divergence joins the
+  /// viscous acceleration. The eddy viscosity comes as the cell field
+  /// "turbulent_viscosity" (Pa s), added to the molecular one.
+  static const char* turbulent_stress_name(int i, int j);
   /// Registry name of the particles' pull on the fluid on faces along d
   /// ("particle_force_x", ...), N/m^3: the kernel sum of beta v_p per volume, registered
   /// by the coupling when it is on.
@@ -99,6 +110,7 @@ class TwoPhaseFlow : public Module {
 
  private:
   void viscous_acceleration(const State& state);
+  void impose_wall_velocity(State& state);
   /// Largest diagonal of the explicit viscous operator over the faces, 1/s (its inverse
   /// is the forward-Euler step limit); fills mu_cell_ from alpha on the way.
   double viscous_rate(const State& state);

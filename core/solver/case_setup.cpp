@@ -12,6 +12,7 @@
 #include "io/catalyst_keys.hpp"
 #include "io/field_writer.hpp"
 #include "io/timeseries_writer.hpp"
+#include "turbulence/turbulence_module.hpp"
 #include "vof/initial_shape.hpp"
 #include "vof/vof_advection.hpp"
 
@@ -100,6 +101,7 @@ Schema build_schema() {
   DemModule::register_keys(s);
   TwoPhaseFlow::register_keys(s);
   FluidParticleCoupling::register_keys(s);
+  TurbulenceModule::register_keys(s);
   register_schedule_keys(s);
   register_geometry_keys(s);
   register_catalyst_keys(s);
@@ -148,8 +150,13 @@ std::unique_ptr<Simulation> make_simulation(const CaseParameters& p, const std::
     sim->add_module(std::make_unique<FluidParticleCoupling>(p, *dem));
     sim->add_module(std::move(dem));
     sim->add_module(std::make_unique<TwoPhaseFlow>(p));
+    if (p.string("turbulence.model") != "laminar") sim->add_module(std::make_unique<TurbulenceModule>(p));
   } else {
     if (p.string("flow.model") == "two_phase") sim->add_module(std::make_unique<TwoPhaseFlow>(p));  // owns the VOF
+    // after the fluid: the closure advances with the step's end velocity, and the fluid's
+    // next step reads its eddy viscosity
+    if (p.string("flow.model") == "two_phase" && p.string("turbulence.model") != "laminar")
+      sim->add_module(std::make_unique<TurbulenceModule>(p));
     if (flow) sim->add_module(std::make_unique<PrescribedFlow>(p));
     if (flow && p.boolean("vof.enabled") && p.string("interface.shape") != "none")
       sim->add_module(std::make_unique<VofAdvection>(p));

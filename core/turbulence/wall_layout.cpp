@@ -1,0 +1,136 @@
+#include "turbulence/wall_layout.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace demvof {
+
+WallLayout WallLayout::build(const Grid& g, const FluidBoundaries& bc, const std::array<const std::vector<double>*, 3>& open) {
+  WallLayout w;
+  const std::size_t n = g.padded_size();
+  w.fluid.assign(n, 0);
+  w.walls.assign(n, 0);
+  w.box_walls.assign(n, 0);
+  for (auto& p : w.passable) p.assign(n, 0);
+  const auto is_open = [&](int d, long f) { return (*open[static_cast<std::size_t>(d)])[static_cast<std::size_t>(f)] > 0.5; };
+
+  // a cell holds fluid when one of its faces is open (the geometry closes every face of
+  // a solid cell, and the box sides stay open in the open fractions)
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const long c = g.index(i, j, k);
+        bool any = false;
+        for (int d = 0; d < 3 && !any; ++d) any = is_open(d, c) || is_open(d, c + g.stride(d));
+        w.fluid[static_cast<std::size_t>(c)] = any;
+      }
+  // periodic ghosts mirror the fluid flag of the cells they wrap
+  for (int d = 0; d < 3; ++d) {
+    if (g.boundary(d) != BoundaryKind::periodic) continue;
+    for (int k = -g.ghost(); k < g.nz() + g.ghost(); ++k)
+      for (int j = -g.ghost(); j < g.ny() + g.ghost(); ++j)
+        for (int i = -g.ghost(); i < g.nx() + g.ghost(); ++i) {
+          int ijk[3] = {i, j, k};
+          if (ijk[d] >= 0 && ijk[d] < g.n(d)) continue;
+          int src[3] = {i, j, k};
+          src[d] = (ijk[d] % g.n(d) + g.n(d)) % g.n(d);
+          bool inside = true;
+          for (int e = 0; e < 3; ++e) inside = inside && src[e] >= 0 && src[e] < g.n(e);
+          if (inside) w.fluid[static_cast<std::size_t>(g.index(i, j, k))] = w.fluid[static_cast<std::size_t>(g.index(src[0], src[1], src[2]))];
+        }
+  }
+
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const long c = g.index(i, j, k);
+        if (!w.fluid[static_cast<std::size_t>(c)]) continue;
+        const int ijk[3] = {i, j, k};
+        for (int d = 0; d < 3; ++d) {
+          const long sd = g.stride(d);
+          for (int hi = 0; hi < 2; ++hi) {
+            const long f = c + hi * sd;  // the face
+            const long nb = hi ? c + sd : c - sd;
+            const bool box_side = g.boundary(d) != BoundaryKind::periodic && (hi ? ijk[d] == g.n(d) - 1 : ijk[d] == 0);
+            if (box_side) {
+              if (bc.side[static_cast<std::size_t>(2 * d + hi)] == FluidSide::no_slip) {
+                w.walls[static_cast<std::size_t>(c)] |= 1u << (2 * d + hi);
+                w.box_walls[static_cast<std::size_t>(c)] |= 1u << (2 * d + hi);
+              }
+              continue;  // nothing crosses a side of the box but what the flow carries in (zero gradient)
+            }
+            if (is_open(d, f) && w.fluid[static_cast<std::size_t>(nb)]) {
+              w.passable[static_cast<std::size_t>(d)][static_cast<std::size_t>(f)] = 1;
+            } else {
+              w.walls[static_cast<std::size_t>(c)] |= 1u << (2 * d + hi);
+            }
+          }
+        }
+        if (w.walls[static_cast<std::size_t>(c)]) ++w.wall_cells;
+      }
+
+  // Nearest wall face centre of every fluid cell: seeded from the wall faces, then
+  // propagated between neighbours in forward and backward raster sweeps (a vector
+  // distance transform, Danielsson 1980) until nothing changes.
+  const double big = std::numeric_limits<double>::max() / 4;
+  std::vector<Vec3> nearest(n, Vec3::Constant(big));
+  std::vector<double> dist(n, big);
+  const double h = g.h();
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const long c = g.index(i, j, k);
+        if (!w.walls[static_cast<std::size_t>(c)]) continue;
+        const Vec3 x = g.cell_centre(i, j, k);
+        for (int d = 0; d < 3; ++d)
+          for (int hi = 0; hi < 2; ++hi) {
+            if (!w.is_wall(c, d, hi)) continue;
+            Vec3 p = x;
+            p[d] += hi ? 0.5 * h : -0.5 * h;
+            if ((p - x).norm() < dist[static_cast<std::size_t>(c)]) dist[static_cast<std::size_t>(c)] = (p - x).norm(), nearest[static_cast<std::size_t>(c)] = p;
+          }
+      }
+  for (int pass = 0; pass < 16; ++pass) {
+    bool changed = false;
+    for (int dir = 0; dir < 2; ++dir) {
+      const int k0 = dir ? g.nz() - 1 : 0, k1 = dir ? -1 : g.nz(), s = dir ? -1 : 1;
+      for (int k = k0; k != k1; k += s)
+        for (int j = dir ? g.ny() - 1 : 0; j != (dir ? -1 : g.ny()); j += s)
+          for (int i = dir ? g.nx() - 1 : 0; i != (dir ? -1 : g.nx()); i += s) {
+            const long c = g.index(i, j, k);
+            if (!w.fluid[static_cast<std::size_t>(c)]) continue;
+            const Vec3 x = g.cell_centre(i, j, k);
+            const int ijk[3] = {i, j, k};
+            for (int d = 0; d < 3; ++d)
+              for (int o = -1; o <= 1; o += 2) {
+                const int q = ijk[d] + o;
+                if (q < 0 || q >= g.n(d)) continue;
+                const long nb = c + o * g.stride(d);
+                if (!w.fluid[static_cast<std::size_t>(nb)] || dist[static_cast<std::size_t>(nb)] >= big) continue;
+                const double dd = (nearest[static_cast<std::size_t>(nb)] - x).norm();
+                if (dd < dist[static_cast<std::size_t>(c)] - 1e-12 * h) {
+                  dist[static_cast<std::size_t>(c)] = dd;
+                  nearest[static_cast<std::size_t>(c)] = nearest[static_cast<std::size_t>(nb)];
+                  changed = true;
+                }
+              }
+          }
+    }
+    if (!changed) break;
+  }
+  w.wall_distance.assign(n, big);
+  for (auto& nv : w.wall_normal) nv.assign(n, 0.0);
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const long c = g.index(i, j, k);
+        const std::size_t u = static_cast<std::size_t>(c);
+        if (dist[u] >= big) continue;
+        w.wall_distance[u] = dist[u];
+        const Vec3 nv = (g.cell_centre(i, j, k) - nearest[u]) / std::max(dist[u], 1e-30);
+        for (int d = 0; d < 3; ++d) w.wall_normal[static_cast<std::size_t>(d)][u] = nv[d];
+      }
+  return w;
+}
+
+}  // namespace demvof
