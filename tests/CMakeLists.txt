@@ -38,6 +38,16 @@ endif()
 set(DEMVOF_TEST_ENV "OMP_WAIT_POLICY=PASSIVE")
 gtest_discover_tests(demvof_tests PROPERTIES LABELS unit ENVIRONMENT "${DEMVOF_TEST_ENV}" DISCOVERY_TIMEOUT 60)
 
+# Channel profiles for docs/validation.md section 9 (scripts/validation/turbulence_validation.py)
+add_executable(demvof_turbulence_report validation/turbulence_report.cpp)
+target_link_libraries(demvof_turbulence_report PRIVATE demvof_core demvof_warnings)
+target_compile_definitions(demvof_turbulence_report PRIVATE DEMVOF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(demvof_turbulence_report PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+add_test(NAME validation_turbulence_channel
+         COMMAND ${DEMVOF_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/validation/turbulence_validation.py
+                 $<TARGET_FILE:demvof_turbulence_report> --check)
+set_tests_properties(validation_turbulence_channel PROPERTIES LABELS validation TIMEOUT 600 ENVIRONMENT "${DEMVOF_TEST_ENV}")
+
 # Long physics runs written as GoogleTest cases (label validation, in their short form).
 add_executable(demvof_validation_tests test_rotating_tank.cpp)
 target_link_libraries(demvof_validation_tests PRIVATE demvof_core demvof_geometry GTest::gtest_main demvof_warnings)

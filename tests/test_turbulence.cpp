@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "channel_profile.hpp"
 #include "support.hpp"
 #include "turbulence/realizability.hpp"
 #include "turbulence/turbulence_module.hpp"
@@ -13,50 +14,6 @@
 
 namespace demvof {
 namespace {
-
-std::string channel_path() { return std::string(DEMVOF_SOURCE_DIR) + "/cases/validation/channel-re395.toml"; }
-
-struct ChannelProfile {
-  std::vector<double> y_plus, u_plus, uu, vv, ww, uv;  // first half of the channel, wall units
-  double bulk_plus = 0.0, centre_plus = 0.0;
-};
-
-ChannelProfile run_channel(const std::string& model, double end, const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> o = {"turbulence.model=\"" + model + "\"", "time.end=" + std::to_string(end),
-                                "output.interval=" + std::to_string(end), "output.progress_interval=1000"};
-  o.insert(o.end(), extra.begin(), extra.end());
-  const CaseParameters p = load_case_file(case_schema(), channel_path(), o);
-  auto sim = make_simulation(p, test::scratch_dir("channel"));
-  sim->start();
-  while (sim->state().time < end - 1e-12) sim->advance_one_step();
-  const State& s = sim->state();
-  const Grid& g = s.grid;
-  const double nu = p.real("fluid.liquid_viscosity") / p.real("fluid.liquid_density");
-  const double delta = 0.5 * g.extent()[2];
-  const double utau = std::sqrt(p.vec3("physics.gravity")[0] * delta);
-  const auto& u = s.fields.get("u_x");
-  ChannelProfile r;
-  double sum = 0.0;
-  for (int k = 0; k < g.nz(); ++k) {
-    const double uk = u[static_cast<std::size_t>(g.index(0, 0, k))];
-    sum += uk;
-    if (k >= g.nz() / 2) continue;
-    const double y = (k + 0.5) * g.h();
-    r.y_plus.push_back(y * utau / nu);
-    r.u_plus.push_back(uk / utau);
-    if (model == "rsm") {
-      const auto at = [&](int c) { return s.fields.get(TurbulenceModule::stress_name(c))[static_cast<std::size_t>(g.index(0, 0, k))] / (utau * utau); };
-      // the flow is along x, the walls normal to z: DNS u, v (wall-normal), w are our x, z, y
-      r.uu.push_back(at(0));
-      r.vv.push_back(at(2));
-      r.ww.push_back(at(1));
-      r.uv.push_back(at(4));
-    }
-  }
-  r.bulk_plus = sum / g.nz() / utau;
-  r.centre_plus = r.u_plus.back();
-  return r;
-}
 
 TEST(Realizability, ProjectsEveryTensorOntoThePositiveSemiDefiniteSetAndKeepsTheTrace) {
   std::mt19937 rng(7);
@@ -86,38 +43,13 @@ TEST(Realizability, ProjectsEveryTensorOntoThePositiveSemiDefiniteSetAndKeepsThe
   EXPECT_LE(R[3] * R[3], R[0] * R[1] * (1.0 + 1e-12));
 }
 
-// Moser, Kim & Mansour (1999), Re_tau = 392.24, rows of chan395.means / chan395.reystress
-// (y+, U+, <uu>+, <vv>+, <ww>+, <uv>+); U_b+ = 17.545 integrates the mean profile.
-struct DnsRow {
-  double y_plus, u_plus, uu, vv, ww, uv;
-};
-constexpr DnsRow kMkm395[] = {{29.858, 13.479, 5.6767, 0.69554, 1.6344, -0.82184},  {50.958, 14.902, 3.9106, 0.95626, 1.6439, -0.83044},
-                              {101.61, 16.576, 2.6883, 0.94459, 1.4035, -0.72012},  {150.92, 17.664, 2.1682, 0.81285, 1.1202, -0.60551},
-                              {198.91, 18.535, 1.7591, 0.67417, 0.87042, -0.47269}, {301.61, 19.758, 0.95377, 0.47268, 0.51971, -0.22605},
-                              {392.24, 20.133, 0.62024, 0.41160, 0.40179, 0.0}};
-constexpr double kMkmBulk = 17.545;
-
-DnsRow dns_at(double y_plus) {
-  const std::size_t n = sizeof(kMkm395) / sizeof(kMkm395[0]);
-  for (std::size_t m = 0; m + 1 < n; ++m) {
-    const DnsRow& a = kMkm395[m];
-    const DnsRow& b = kMkm395[m + 1];
-    if (y_plus < a.y_plus || y_plus > b.y_plus) continue;
-    const double f = (y_plus - a.y_plus) / (b.y_plus - a.y_plus);
-    const auto mix = [f](double p, double q) { return p + f * (q - p); };
-    return {y_plus, mix(a.u_plus, b.u_plus), mix(a.uu, b.uu), mix(a.vv, b.vv), mix(a.ww, b.ww), mix(a.uv, b.uv)};
-  }
-  ADD_FAILURE() << "y+ " << y_plus << " outside the DNS rows";
-  return {};
-}
-
 TEST(TurbulenceChannel, KEpsilonWallFunctionsGiveTheDnsProfileAndSkinFriction) {
   // Standard k-epsilon with log-law wall functions on ten cells across the channel
   // (first cell centre at y+ = 39.5). Measured: U+ within 0.8 of the DNS at every cell
   // (5 %), U_b+ 18.5 (+5.5 %), so C_f = 2 / U_b+^2 is 10 % low - the known behaviour of
   // the standard model with wall functions. Without wall functions the walls see the
   // molecular viscosity only and U_b+ lands far off.
-  const ChannelProfile r = run_channel("k_epsilon", 60.0);
+  const ChannelProfile r = run_channel(test::scratch_dir("channel"), "k_epsilon", 60.0);
   for (std::size_t m = 0; m < r.y_plus.size(); ++m) {
     const DnsRow d = dns_at(r.y_plus[m]);
     std::printf("y+ %7.2f  U+ %7.3f  DNS %7.3f\n", r.y_plus[m], r.u_plus[m], d.u_plus);
@@ -127,7 +59,7 @@ TEST(TurbulenceChannel, KEpsilonWallFunctionsGiveTheDnsProfileAndSkinFriction) {
   std::printf("U_b+ %.3f (DNS %.3f), C_f %.4g (DNS %.4g, %+.1f %%)\n", r.bulk_plus, kMkmBulk, cf, cf_dns, 100.0 * (cf / cf_dns - 1.0));
   EXPECT_NEAR(r.bulk_plus / kMkmBulk, 1.0, 0.08);
   EXPECT_NEAR(cf / cf_dns, 1.0, 0.15);
-  const ChannelProfile bare = run_channel("k_epsilon", 60.0, {"turbulence.wall_functions=false"});
+  const ChannelProfile bare = run_channel(test::scratch_dir("bare"), "k_epsilon", 60.0, {"turbulence.wall_functions=false"});
   std::printf("without wall functions: U_b+ %.3f\n", bare.bulk_plus);
   EXPECT_GT(std::abs(bare.bulk_plus / kMkmBulk - 1.0), 0.25);
 }
@@ -138,7 +70,12 @@ TEST(TurbulenceChannel, RsmGivesTheNormalStressAnisotropyOfTheDns) {
   // the outer layer (measured at y+ 118 and 198: 0.018 / 0.055 / 0.037 and 0.005 / 0.046 /
   // 0.044 for uu / vv / ww; the LRR model is known to hold v'v' too low near walls). An
   // eddy-viscosity model has b_ii = 0 and misses b_uu by 0.2. Every cell stays realisable.
-  const ChannelProfile r = run_channel("rsm", 60.0);
+  const ChannelProfile r = run_channel(test::scratch_dir("channel"), "rsm", 150.0, {"coupling.stress_force=true"});
+  // the stress acceleration the particles' stress force reads (viscous plus Reynolds
+  // stresses) balances the driving force in every cell once the flow is steady: 4.3e-6
+  // at 150 s (at 60 s the RSM channel is still settling, 1.5e-2)
+  std::printf("stress divergence against the driving force: largest deviation %.2e\n", r.stress_balance);
+  EXPECT_LT(r.stress_balance, 1e-4);
   for (std::size_t m = 0; m < r.y_plus.size(); ++m) {
     const DnsRow d = dns_at(r.y_plus[m]);
     const double k = 0.5 * (r.uu[m] + r.vv[m] + r.ww[m]), kd = 0.5 * (d.uu + d.vv + d.ww);
@@ -214,6 +151,72 @@ TEST(TurbulenceStirredTank, RsmStressesStayRealisableThroughAFlatUnbaffledStartU
   long checked = 0;
   start_up_realisability({"domain.cells=[20,20,26]"}, 0.3, checked);
   EXPECT_GT(checked, 100000);
+}
+
+
+namespace {
+// Homogeneous turbulence carried by an exact solid-body rotation: the mean flow's strain
+// is zero, so no model may produce anything. k must follow the decay of homogeneous
+// turbulence, dk/dt = -eps, deps/dt = -C_e2 eps^2 / k, i.e.
+// k = k0 (1 + (C_e2 - 1) t eps0 / k0)^(-1 / (C_e2 - 1)), in the cells away from the walls.
+double rotating_decay_error(const std::string& model) {
+  const std::string text =
+      "[case]\nname = \"decay\"\n[domain]\nsize = [0.1, 0.1, 0.1]\ncells = [20, 20, 20]\n[time]\nend = 1.0\n"
+      "[flow]\nmodel = \"two_phase\"\n[interface]\nshape = \"layer\"\nlevel = 0.1\n"
+      "[turbulence]\nmodel = \"" + model + "\"\nwall_functions = false\ninitial_velocity_scale = 0.01\ninitial_length_scale = 0.01\n"
+      "[output]\nprogress_interval = 1000\n";
+  const CaseParameters p = test::parse(text);
+  auto sim = make_simulation(p, test::scratch_dir("decay"));
+  sim->start();
+  State& s = sim->state();
+  const Grid& g = s.grid;
+  const double omega = 20.0;  // rad/s about the vertical axis through the centre
+  for (int d = 0; d < 2; ++d) {
+    auto& u = s.fields.get(face_velocity_name(d));
+    for (int k = -2; k < g.nz() + 2; ++k)
+      for (int j = -2; j < g.ny() + 2; ++j)
+        for (int i = -2; i < g.nx() + 2; ++i) {
+          Vec3 x = g.cell_centre(i, j, k) - Vec3(0.05, 0.05, 0.0);
+          x[d] -= 0.5 * g.h();
+          u[static_cast<std::size_t>(g.index(i, j, k))] = d == 0 ? -omega * x[1] : omega * x[0];
+        }
+  }
+  Module* turb = nullptr;
+  for (const auto& m : sim->modules())
+    if (m->name() == "turbulence") turb = m.get();
+  const double k0 = 1.5e-4, e0 = std::pow(0.09, 0.75) * std::pow(k0, 1.5) / 0.01;
+  const double tau = k0 / e0, dt = 0.002 * tau;
+  const int steps = 1000;  // two eddy turnover times
+  for (int n = 0; n < steps; ++n) turb->advance(s, dt);
+  const double t = steps * dt, c2 = 1.92;
+  const double k_exact = k0 * std::pow(1.0 + (c2 - 1.0) * t * e0 / k0, -1.0 / (c2 - 1.0));
+  double worst = 0.0;
+  for (int k = 3; k < g.nz() - 3; ++k)
+    for (int j = 3; j < g.ny() - 3; ++j)
+      for (int i = 3; i < g.nx() - 3; ++i) {
+        const std::size_t c = static_cast<std::size_t>(g.index(i, j, k));
+        double kc;
+        if (model == "rsm") {
+          SymmetricTensor R;
+          for (int m = 0; m < 6; ++m) R[static_cast<std::size_t>(m)] = s.fields.get(TurbulenceModule::stress_name(m))[c];
+          EXPECT_TRUE(is_realizable(R));
+          kc = 0.5 * (R[0] + R[1] + R[2]);
+        } else {
+          kc = s.fields.get("turbulent_kinetic_energy")[c];
+        }
+        worst = std::max(worst, std::abs(kc / k_exact - 1.0));
+      }
+  std::printf("%s: k/k0 %.4f after %.2f s (2 eddy times) in solid-body rotation; worst deviation from the decay law %.2e\n",
+              model.c_str(), k_exact / k0, t, worst);
+  return worst;
+}
+}  // namespace
+
+TEST(TurbulenceRotation, NoModelProducesTurbulenceInSolidBodyRotation) {
+  // the implicit destruction is first order in dt / tau = 0.002: 1e-3 is its error, far
+  // below what any production (it would be 4/3 nu_t omega^2 per unit k otherwise) adds
+  EXPECT_LT(rotating_decay_error("k_epsilon"), 2e-3);
+  EXPECT_LT(rotating_decay_error("rsm"), 2e-3);
 }
 
 }  // namespace demvof

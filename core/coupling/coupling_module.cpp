@@ -65,6 +65,15 @@ void FluidParticleCoupling::register_keys(Schema& s) {
          .description = "Magnus lift of a spinning sphere, (pi/8) rho_f d^3 (u_f - v) x (w - curl(u_f)/2) (Rubinow & "
                         "Keller 1961, particle Reynolds number below about 1), evaluated in every DEM sub-step",
          .default_value = Value{false}});
+  s.add({.key = "coupling.stress_force", .type = ValueType::boolean,
+         .description = "Viscous and Reynolds stress force V_p div(tau - rho <u'u'>) (paper eq 15): the fluid's "
+                        "stress divergence per volume (molecular, eddy viscosity, and the RSM's stresses), interpolated "
+                        "at the particle from the faces of the fluid's last step; needs fluid.viscous",
+         .default_value = Value{false}});
+  s.add_check([](const CaseParameters& p) {
+    if (p.boolean("coupling.stress_force") && !p.boolean("fluid.viscous"))
+      p.fail("coupling.stress_force", "the stress force needs the fluid's viscous stresses (fluid.viscous = true)");
+  });
   s.add({.key = "coupling.min_porosity", .type = ValueType::real,
          .description = "Lower bound of eps; cells where the particles would leave less are clipped to it, with a "
                         "warning and the count in `porosity_clipped_cells`",
@@ -93,6 +102,7 @@ FluidParticleCoupling::FluidParticleCoupling(const CaseParameters& p, DemModule&
       vm_coefficient_(p.real("coupling.virtual_mass_coefficient")),
       torque_(p.boolean("coupling.torque")),
       magnus_(p.boolean("coupling.magnus")),
+      stress_force_(p.boolean("coupling.stress_force")),
       previous_time_(std::numeric_limits<double>::quiet_NaN()),
       drag_(coupling::DragModel::stokes),
       drag_on_(p.string("coupling.drag") != "none"),
@@ -128,6 +138,7 @@ std::string FluidParticleCoupling::description() const {
   if (virtual_mass_) s << ", virtual mass (C_vm = " << vm_coefficient_ << ", implicit)";
   if (torque_) s << ", rotational drag torque (implicit)";
   if (magnus_) s << ", Magnus lift";
+  if (stress_force_) s << ", viscous and Reynolds stress force";
   s << "; DEM sub-cycled";
   return s.str();
 }
@@ -221,6 +232,13 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
   const std::vector<double>* previous[3] = {nullptr, nullptr, nullptr};  // looked up once, not per particle
   if (have_rate)
     for (int d = 0; d < 3; ++d) previous[d] = &state.fields.get(previous_velocity_name(d));
+  const std::vector<double>* stress[3] = {nullptr, nullptr, nullptr};
+  if (stress_force_)
+    for (int d = 0; d < 3; ++d) {
+      auto& a = state.fields.get(TwoPhaseFlow::stress_acceleration_name(d));
+      g.fill_face_ghosts(a, d);
+      stress[d] = &a;
+    }
   const bool gradient = uses_velocity_gradient();
   if (gradient) fill_cell_velocity(state);
   const long n = static_cast<long>(p.size());
@@ -240,6 +258,8 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
     Vec3 fp = Vec3::Zero();
     if (pressure_gradient_) fp = -vp * coupling::interpolate_gradient(g, pressure_, x);
     if (archimedes_) fp = -props_.rho(a) * vp * gravity_;
+    // div(tau - rho <u'u'>) = rho_f times the fluid's stress acceleration
+    if (stress_force_) fp += props_.rho(a) * vp * coupling::interpolate_velocity(g, *stress[0], *stress[1], *stress[2], x);
     std::array<Vec3, 3> grad_u{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};  // rows: grad u_x, grad u_y, grad u_z
     if (gradient) grad_u = coupling::interpolate_velocity_gradient(g, velocity_cells_[0], velocity_cells_[1], velocity_cells_[2], x);
     Vec3 fvm = Vec3::Zero();

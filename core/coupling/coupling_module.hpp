@@ -73,6 +73,7 @@ class FluidParticleCoupling : public Module {
   double vm_coefficient_;
   bool torque_;             // rotational drag pi mu d^3 (curl u_f / 2 - w), implicit
   bool magnus_;             // Rubinow-Keller lift (pi/8) rho_f d^3 (u_f - v) x (w - curl u_f / 2)
+  bool stress_force_;       // V_p div(tau - rho <u'u'>), from the fluid's stress acceleration
   double previous_time_;    // of the fluid velocity kept for du_f/dt (NaN: none yet)
   std::array<std::vector<double>, 3> velocity_cells_;  // cell-centred u_f components (velocity gradient)
   coupling::DragModel drag_;

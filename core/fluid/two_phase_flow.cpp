@@ -97,6 +97,7 @@ TwoPhaseFlow::TwoPhaseFlow(const CaseParameters& p)
       viscous_on_(p.boolean("fluid.viscous")),
       advect_momentum_(p.boolean("fluid.momentum_advection")),
       cfl_(p.real("fluid.cfl")),
+      publish_stress_(p.boolean("coupling.stress_force")),
       report_(p.string_list("fluid.report")),
       vof_(p) {
   props_.rho_liquid = p.real("fluid.liquid_density");
@@ -139,6 +140,10 @@ void TwoPhaseFlow::setup(State& state) {
     auto& o = state.fields.add(g, open_fraction_name(d), FieldLocation(1 + d), false);
     std::fill(o.begin(), o.end(), 1.0);
   }
+  // for the particles' stress force: checkpointed, so that a restart reads what the
+  // step before it left
+  if (publish_stress_)
+    for (int d = 0; d < 3; ++d) state.fields.add(g, stress_acceleration_name(d), FieldLocation(1 + d), true);
   vof_.set_ghost_filler([this](const Grid& grid, std::vector<double>& f) { bc_.fill_scalar_ghosts(grid, f, 0.0); });
   vof_.setup(state);
   momentum_.allocate(g);
@@ -204,6 +209,11 @@ void TwoPhaseFlow::impose_wall_velocity(State& state) {
       if (open[f] <= 0.5) u[f] = us[f];
     });
   }
+}
+
+const char* TwoPhaseFlow::stress_acceleration_name(int d) {
+  static const char* names[3] = {"stress_acceleration_x", "stress_acceleration_y", "stress_acceleration_z"};
+  return names[d];
 }
 
 const char* TwoPhaseFlow::turbulent_stress_name(int i, int j) {
@@ -550,6 +560,8 @@ void TwoPhaseFlow::advance(State& state, double dt) {
   if (viscous_on_) {
     ScopedTimer t(parts_, "momentum");
     viscous_acceleration(state);
+    if (publish_stress_)
+      for (int d = 0; d < 3; ++d) state.fields.get(stress_acceleration_name(d)) = accel_[static_cast<std::size_t>(d)];
   }
   eps_old_ = eps;
   if (porosity_.moves()) {

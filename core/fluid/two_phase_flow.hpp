@@ -88,6 +88,10 @@ class TwoPhaseFlow : public Module {
   /// viscous acceleration. The eddy viscosity comes as the cell field
   /// "turbulent_viscosity" (Pa s), added to the molecular one.
   static const char* turbulent_stress_name(int i, int j);
+  /// Registry name of the stress acceleration on faces along d ("stress_acceleration_x",
+  /// ...), m/s^2: div(tau + turbulent stress) / rho_f of the last step, published when
+  /// the particles feel the stress force (coupling.stress_force).
+  static const char* stress_acceleration_name(int d);
   /// Registry name of the particles' pull on the fluid on faces along d
   /// ("particle_force_x", ...), N/m^3: the kernel sum of beta v_p per volume, registered
   /// by the coupling when it is on.
@@ -132,6 +136,7 @@ class TwoPhaseFlow : public Module {
   Vec3 gravity_;
   bool gravity_on_, viscous_on_, advect_momentum_, surface_tension_on_;
   double cfl_;
+  bool publish_stress_;
   std::vector<std::string> report_;
   PressureSolver::Options pressure_options_;
   VofAdvection vof_;

@@ -77,7 +77,10 @@ void register_solver_keys(Schema& s) {
          .min = 0.0, .min_exclusive = true});
   s.add({.key = "output.fields", .type = ValueType::string_list,
          .description = "Cell-centred fields to write (default: all that the active modules provide)",
-         .default_value = Value{std::vector<std::string>{}}, .choices = {"alpha", "velocity", "pressure", "porosity"}});
+         .default_value = Value{std::vector<std::string>{}},
+         .choices = {"alpha", "velocity", "pressure", "porosity", "open_fraction", "turbulent_viscosity", "turbulent_kinetic_energy",
+                     "turbulent_dissipation", "reynolds_stress_xx", "reynolds_stress_yy", "reynolds_stress_zz", "reynolds_stress_xy",
+                     "reynolds_stress_xz", "reynolds_stress_yz"}});
   s.add({.key = "output.checkpoint_interval", .type = ValueType::real, .dim = Dimension::time,
          .description = "Simulated time between checkpoints (default: the output interval)", .min = 0.0,
          .min_exclusive = true});

@@ -202,7 +202,7 @@ void TurbulenceModule::prepare(State& state) {
   // the eddy viscosity of the current state (new run or restart), for the first step
   mixture(state);
   velocity_gradient(state);
-  if (wall_functions_) wall_gradients(state);
+  if (wall_functions_ && model_ != TurbulenceModel::wale) wall_gradients(state);
   update_viscosity(state);
   publish(state);
 }
