@@ -255,15 +255,12 @@ void TurbulenceModule::wall_gradients(const State& state) {
   const double* R[3] = {nullptr, nullptr, nullptr};
   if (rsm)
     for (int c = 0; c < 3; ++c) R[c] = state.fields.get(stress_name(c)).data();
-  const double cmu4 = std::pow(C_.c_mu, 0.25);
   for_cells(g, [&](long c) {
     const std::uint8_t w = walls_.walls[static_cast<std::size_t>(c)];
     if (!w) return;
     const double k = rsm ? 0.5 * (R[0][c] + R[1][c] + R[2][c]) : kf[c];
     const double nu = nu_[static_cast<std::size_t>(c)];
-    const double ustar = cmu4 * std::sqrt(std::max(k, 0.0));
-    const double ystar = std::max(ustar * yp / nu, C_.y_star_min);
-    const double nu_w = std::max(nu, C_.kappa * ustar * yp / std::log(C_.e_wall * ystar));
+    const double nu_w = C_.wall_viscosity(k, nu, yp);
     const double slope = nu_w / (yp * (nu + nut_[static_cast<std::size_t>(c)]));  // dU/dn per unit U_t
     for (int d = 0; d < 3; ++d) {
       const bool lo = (w >> (2 * d)) & 1u, hi = (w >> (2 * d + 1)) & 1u;
@@ -319,7 +316,6 @@ void TurbulenceModule::advance_k_epsilon(State& state, double dt) {
   auto& k = state.fields.get(kK);
   auto& e = state.fields.get(kEps);
   const double yp = 0.5 * g.h();
-  const double cmu34 = std::pow(C_.c_mu, 0.75);
   // production P = 2 nu_t S:S with the step-start eddy viscosity (wall cells: their
   // wall gradient), stored in k_tmp_ before the transport overwrites it
   std::vector<double> production(g.padded_size(), 0.0);
@@ -370,9 +366,7 @@ void TurbulenceModule::advance_k_epsilon(State& state, double dt) {
           double e1 = (eps_tmp_[u] + h * C_.c_eps1 * rate_ke * P) / (1.0 + h * C_.c_eps2 * rate_ke);
           if (wall_functions_ && walls_.walls[u]) {
             // wall cell: epsilon of the log layer at the scalable y*
-            const double ustar = std::pow(C_.c_mu, 0.25) * std::sqrt(std::max(k1, 0.0));
-            const double yeff = std::max(yp, C_.y_star_min * nu_[u] / std::max(ustar, 1e-30));
-            e1 = cmu34 * std::pow(std::max(k1, 0.0), 1.5) / (C_.kappa * yeff);
+            e1 = C_.wall_epsilon(k1, nu_[u], yp);
           }
           if (!(k1 >= kKFloor)) k1 = kKFloor, ++floors;
           // bounded epsilon: nu_t = C_mu k^2 / eps stays below max_viscosity_ratio nu
@@ -495,9 +489,7 @@ void TurbulenceModule::advance_rsm(State& state, double dt) {
           const double k1 = 0.5 * (out[0] + out[1] + out[2]);
           if (!(k1 > 1.5 * kKFloor)) ++floors;
           if (wall_functions_ && walls_.walls[u]) {
-            const double ustar = std::pow(C_.c_mu, 0.25) * std::sqrt(std::max(k1, 0.0));
-            const double yeff = std::max(yp, C_.y_star_min * nu_[u] / std::max(ustar, 1e-30));
-            e1 = cmu34 * std::pow(std::max(k1, 0.0), 1.5) / (C_.kappa * yeff);
+            e1 = C_.wall_epsilon(k1, nu_[u], yp);
           }
           const double e_min = std::max(kEpsFloor, C_.c_mu * k1 * k1 / (max_viscosity_ratio_ * nu_[u]));
           if (!(e1 >= e_min)) e1 = e_min, ++bounds;
@@ -594,7 +586,6 @@ void TurbulenceModule::publish(State& state) {
   if (rsm)
     for (int c = 0; c < 3; ++c) R[c] = state.fields.get(stress_name(c)).data();
   const double yp = 0.5 * g.h();
-  const double cmu4 = std::pow(C_.c_mu, 0.25);
   if (transported && wall_functions_) {
     const auto& alpha = state.fields.get("alpha");
     // serial: an outside cell may border several wall cells (their demands are averaged)
@@ -607,10 +598,8 @@ void TurbulenceModule::publish(State& state) {
           if (!w) continue;
           const std::size_t u = static_cast<std::size_t>(c);
           const double kc = rsm ? 0.5 * (R[0][c] + R[1][c] + R[2][c]) : kf[c];
-          const double ustar = cmu4 * std::sqrt(std::max(kc, 0.0));
-          const double ystar = std::max(ustar * yp / nu_[u], C_.y_star_min);
           const double mu_lam = rho_[u] * nu_[u];
-          const double mu_w = std::max(mu_lam, rho_[u] * C_.kappa * ustar * yp / std::log(C_.e_wall * ystar));
+          const double mu_w = rho_[u] * C_.wall_viscosity(kc, nu_[u], yp);
           for (int d = 0; d < 3; ++d)
             for (int hi = 0; hi < 2; ++hi) {
               if (!((w >> (2 * d + hi)) & 1u)) continue;

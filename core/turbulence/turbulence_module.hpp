@@ -21,7 +21,9 @@
 // implicit, and limiters (floors, bounded epsilon, realisability) are counted and
 // reported. It publishes "turbulent_viscosity" (Pa s) and, for the RSM,
 // "turbulent_stress_ij" (Pa) for the fluid (TwoPhaseFlow).
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -41,6 +43,22 @@ struct TurbulenceConstants {
   double c1 = 1.8, c2 = 0.6, c1_wall = 0.5, c2_wall = 0.3, c_s = 0.22, c_eps = 0.18;  // RSM
   double c_w = 0.325;                                                                 // WALE
   double kappa = 0.41, e_wall = 9.793, y_star_min = 11.06;                           // log law
+
+  /// Kinematic viscosity of the log-law wall shear, tau_w y_p / (rho U_t), for a wall
+  /// cell with k at y_p from the wall (never below nu): u* = C_mu^(1/4) k^(1/2),
+  /// y* = max(u* y_p / nu, 11.06), kappa u* y_p / ln(E y*).
+  double wall_viscosity(double k, double nu, double yp) const {
+    const double ustar = std::pow(c_mu, 0.25) * std::sqrt(std::max(k, 0.0));
+    const double ystar = std::max(ustar * yp / nu, y_star_min);
+    return std::max(nu, kappa * ustar * yp / std::log(e_wall * ystar));
+  }
+  /// Epsilon of a wall cell: C_mu^(3/4) k^(3/2) / (kappa y_eff), y_eff = max(y_p, 11.06 nu / u*).
+  double wall_epsilon(double k, double nu, double yp) const {
+    const double kk = std::max(k, 0.0);
+    const double ustar = std::pow(c_mu, 0.25) * std::sqrt(kk);
+    const double yeff = std::max(yp, y_star_min * nu / std::max(ustar, 1e-30));
+    return std::pow(c_mu, 0.75) * std::pow(kk, 1.5) / (kappa * yeff);
+  }
 };
 
 class TurbulenceModule : public Module {
