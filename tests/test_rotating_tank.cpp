@@ -132,9 +132,11 @@ TEST(RotatingTank, KEpsilonSpinUpGivesTheParaboloidAndInventsNoTurbulence) {
 // turns 3-5 % faster than the wall and k grows through the last quarter of the run
 // (1.04e-4 to 1.63e-4 m^2/s^2 at 6 s), where it should decay. In homogeneous turbulence
 // in exact solid-body rotation the RSM produces nothing
-// (TurbulenceRotation.NoModelProducesTurbulenceInSolidBodyRotation), so the suspect is
-// the wall reflection with the staircase's axis-aligned wall normals, which gives the
-// stresses an R_r-theta that the round wall would not. Run it with
+// (TurbulenceRotation.NoModelProducesTurbulenceInSolidBodyRotation), and with the wall
+// reflection switched off the liquid turns just as fast (1.031-1.050) and k still grows,
+// so the cause is elsewhere near the walls; the k-epsilon, with the same wall functions,
+// does not do it, which leaves the explicit stress T of the RSM (its odd mirror at the
+// turning wall, its eddy-viscosity part) as the suspect. Run it with
 // --gtest_also_run_disabled_tests.
 TEST(RotatingTank, DISABLED_RsmSpinUpGivesTheParaboloidAndInventsNoTurbulence) {
   const SpinResult r = run_rotating_tank("rsm", kShortTurbulent);
