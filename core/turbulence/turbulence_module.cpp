@@ -144,8 +144,11 @@ void TurbulenceModule::setup(State& state) {
     for (int i = 0; i < 3; ++i)
       for (int j = i; j < 3; ++j) state.fields.add(g, TwoPhaseFlow::turbulent_stress_name(i, j), FieldLocation::cell, false);
   rho_ = nu_ = nut_ = k_tmp_ = eps_tmp_ = g.make_field(0.0);
+  if (model_ == TurbulenceModel::k_epsilon) production_ = g.make_field(0.0);
   for (auto& a : grad_) a = g.make_field(0.0);
   for (auto& a : gamma_) a = g.make_field(0.0);
+  if (model_ == TurbulenceModel::rsm)
+    for (auto& a : gamma_eps_) a = g.make_field(0.0);
   if (model_ == TurbulenceModel::rsm)
     for (auto& a : r_tmp_) a = g.make_field(0.0);
 
@@ -317,8 +320,8 @@ void TurbulenceModule::advance_k_epsilon(State& state, double dt) {
   auto& e = state.fields.get(kEps);
   const double yp = 0.5 * g.h();
   // production P = 2 nu_t S:S with the step-start eddy viscosity (wall cells: their
-  // wall gradient), stored in k_tmp_ before the transport overwrites it
-  std::vector<double> production(g.padded_size(), 0.0);
+  // wall gradient), held through the sub-steps
+  std::vector<double>& production = production_;
   for_cells(g, [&](long c) {
     if (!walls_.fluid[static_cast<std::size_t>(c)]) return;
     double S[3][3];
@@ -394,8 +397,7 @@ void TurbulenceModule::advance_rsm(State& state, double dt) {
   for (int d = 0; d < 3; ++d) in.u[static_cast<std::size_t>(d)] = state.fields.get(face_velocity_name(d)).data();
   // generalised-gradient diffusivity along each face direction d: nu + C_s (k / eps) R_dd
   // (the face-normal part of Daly & Harlow's tensor), and C_eps (k / eps) R_dd for epsilon
-  std::array<std::vector<double>, 3> ge;
-  for (auto& a : ge) a = g.make_field(0.0);
+  std::array<std::vector<double>, 3>& ge = gamma_eps_;
   for_cells(g, [&](long c) {
     const std::size_t u = static_cast<std::size_t>(c);
     const double k = std::max(0.5 * ((*R[0])[u] + (*R[1])[u] + (*R[2])[u]), kKFloor);

@@ -108,7 +108,9 @@ class TurbulenceModule : public Module {
   std::vector<double> rho_, nu_, nut_, k_tmp_, eps_tmp_;
   std::array<std::vector<double>, 9> grad_;  // du_i/dx_j at cell centres, index 3 i + j
   std::array<std::vector<double>, 6> r_tmp_;
-  std::array<std::vector<double>, 3> gamma_;
+  std::array<std::vector<double>, 3> gamma_;      // diffusivities along each face direction
+  std::array<std::vector<double>, 3> gamma_eps_;  // RSM: epsilon's
+  std::vector<double> production_;                // k-epsilon: P of the step
   LimiterCounts step_{}, totals_{};
   int substeps_ = 0;
   long warned_at_step_ = -1;
