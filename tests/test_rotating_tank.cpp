@@ -3,7 +3,9 @@
 // and with each turbulence model. Label validation (minutes each).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "geometry/tank_geometry_module.hpp"
 #include "support.hpp"
@@ -14,8 +16,32 @@ namespace {
 
 struct SpinResult {
   double worst_error = 0.0, h = 0.0, vortex_depth = 0.0, analytic_depth = 0.0, omega_ratio_min = 1e9, omega_ratio_max = 0.0;
-  double eddy_ratio_max = 0.0, k_max_end = 0.0, k_max_late = 0.0;  // k_max_late: at 3/4 of the run
+  double eddy_ratio_max = 0.0;
+  // largest k in the liquid (alpha >= 1/2) and in the air, at 3/4 of the run and at its end
+  double k_liquid_late = 0.0, k_liquid_end = 0.0, k_air_late = 0.0, k_air_end = 0.0;
+  double air_omega_ratio = 0.0;  // the air's rotation rate 10 mm above the rim of the liquid, half way to the wall
 };
+
+// The largest turbulent kinetic energy in the liquid and in the air (0, 0 when laminar).
+std::pair<double, double> k_max_by_phase(const State& s) {
+  const Grid& g = s.grid;
+  const auto& alpha = s.fields.get("alpha");
+  const bool rsm = s.fields.has("reynolds_stress_xx");
+  if (!rsm && !s.fields.has("turbulent_kinetic_energy")) return {0.0, 0.0};
+  const double* k = rsm ? nullptr : s.fields.get("turbulent_kinetic_energy").data();
+  const double* R[3] = {};
+  if (rsm)
+    for (int m = 0; m < 3; ++m) R[m] = s.fields.get(TurbulenceModule::stress_name(m)).data();
+  double liquid = 0.0, air = 0.0;
+  for (int kk = 0; kk < g.nz(); ++kk)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const long c = g.index(i, j, kk);
+        const double kc = rsm ? 0.5 * (R[0][c] + R[1][c] + R[2][c]) : k[c];
+        (alpha[static_cast<std::size_t>(c)] >= 0.5 ? liquid : air) = std::max(alpha[static_cast<std::size_t>(c)] >= 0.5 ? liquid : air, kc);
+      }
+  return {liquid, air};
+}
 
 // The liquid surface of every column inside the vessel against z0 + omega^2 r^2 / (2 g),
 // with z0 such that both hold the same liquid over the columns compared.
@@ -31,10 +57,10 @@ SpinResult run_rotating_tank(const std::string& model, const std::vector<std::st
   bool late = false;
   while (sim->state().time < end - 1e-12) {
     sim->advance_one_step();
-    if (!late && sim->state().time >= 0.75 * end && model != "laminar" && model != "wale") {
+    if (!late && sim->state().time >= 0.75 * end) {
       // the turbulence left from the spin-up, once the liquid turns as a solid body
       late = true;
-      r.k_max_late = test::diag(test::diagnostics_of(*sim), "turbulent_kinetic_energy_max");
+      std::tie(r.k_liquid_late, r.k_air_late) = k_max_by_phase(sim->state());
     }
   }
   const State& s = sim->state();
@@ -82,16 +108,24 @@ SpinResult run_rotating_tank(const std::string& model, const std::vector<std::st
     r.omega_ratio_min = std::min(r.omega_ratio_min, ratio);
     r.omega_ratio_max = std::max(r.omega_ratio_max, ratio);
   }
+  {
+    // the air above the rim of the liquid (z0 + the paraboloid at the wall), half way out
+    const double z_air = z0 + omega * omega * R * R / (2.0 * gz) + 0.010;
+    const int ka = static_cast<int>((z_air - g.origin()[2]) / h);
+    const int j = static_cast<int>((axis[1] - g.origin()[1]) / h);
+    const int i = static_cast<int>((axis[0] + 0.5 * R - g.origin()[0]) / h);
+    const double rad = g.cell_centre(i, j, ka)[0] - axis[0];
+    if (ka < g.nz()) r.air_omega_ratio = u[static_cast<std::size_t>(g.index(i, j, ka))] / (omega * rad);
+  }
+  std::tie(r.k_liquid_end, r.k_air_end) = k_max_by_phase(s);
   const Diagnostics d = test::diagnostics_of(*sim);
   r.vortex_depth = test::diag(d, "vortex_depth");
-  for (const auto& [k, v] : d) {
+  for (const auto& [k, v] : d)
     if (k == "eddy_viscosity_ratio_max") r.eddy_ratio_max = v;
-    if (k == "turbulent_kinetic_energy_max") r.k_max_end = v;
-  }
-  std::printf("%s: worst surface error %.3f mm (h %.2f mm), omega ratio %.3f..%.3f, vortex depth %.2f mm, nu_t/nu max %.3g, k max %.3g "
-              "(%.3g at 3/4 of the run)\n",
+  std::printf("%s: worst surface error %.3f mm (h %.2f mm), omega ratio %.3f..%.3f, vortex depth %.2f mm, nu_t/nu max %.3g, "
+              "k max in the liquid %.3g (%.3g at 3/4 of the run), in the air %.3g (%.3g), air rotation ratio %.3f\n",
               model.c_str(), 1e3 * r.worst_error, 1e3 * h, r.omega_ratio_min, r.omega_ratio_max, 1e3 * r.vortex_depth, r.eddy_ratio_max,
-              r.k_max_end, r.k_max_late);
+              r.k_liquid_end, r.k_liquid_late, r.k_air_end, r.k_air_late, r.air_omega_ratio);
   return r;
 }
 
@@ -116,10 +150,15 @@ TEST(RotatingTank, LaminarSpinUpGivesTheParaboloidWithinOneCell) {
 // The spin-up's shear layers do make turbulence (the models are high-Reynolds-number
 // ones, at Re = omega R^2 / nu = 200); what is left of it when the liquid turns as a
 // solid body must decay (TurbulenceRotation.NoModelProducesTurbulenceInSolidBodyRotation
-// shows the exact decay law in that flow), and the surface must be the paraboloid.
+// shows the exact decay law in that flow), and the surface must be the paraboloid. The
+// liquid is judged: the air above it, spun up through its surface under a free-slip lid,
+// still turns at 0.77-0.90 of the wall's rate at 6 s, so its shear makes turbulence
+// legitimately. Its rotation within 3 % of the wall's, as laminar, for the same reason.
 void expect_decaying_turbulence(const SpinResult& r) {
-  EXPECT_GT(r.k_max_late, 0.0);
-  EXPECT_LT(r.k_max_end, r.k_max_late);
+  EXPECT_GT(r.k_liquid_late, 0.0);
+  EXPECT_LT(r.k_liquid_end, r.k_liquid_late);
+  EXPECT_GT(r.omega_ratio_min, 0.97);
+  EXPECT_LT(r.omega_ratio_max, 1.03);
 }
 
 TEST(RotatingTank, KEpsilonSpinUpGivesTheParaboloidAndInventsNoTurbulence) {
@@ -128,16 +167,17 @@ TEST(RotatingTank, KEpsilonSpinUpGivesTheParaboloidAndInventsNoTurbulence) {
   expect_decaying_turbulence(r);
 }
 
-// DISABLED, a known defect (issue 8): the surface is within 0.13 of a cell, but the liquid
-// turns 3-5 % faster than the wall and k grows through the last quarter of the run
-// (1.04e-4 to 1.63e-4 m^2/s^2 at 6 s), where it should decay. In homogeneous turbulence
-// in exact solid-body rotation the RSM produces nothing
-// (TurbulenceRotation.NoModelProducesTurbulenceInSolidBodyRotation), and with the wall
-// reflection switched off the liquid turns just as fast (1.031-1.050) and k still grows,
-// so the cause is elsewhere near the walls; the k-epsilon, with the same wall functions,
-// does not do it, which leaves the explicit stress T of the RSM (its odd mirror at the
-// turning wall, its eddy-viscosity part) as the suspect. Run it with
-// --gtest_also_run_disabled_tests.
+// DISABLED, a known defect (issue 8). Measured at 3.25 mm, 6 s: surface within 0.13 of a
+// cell, the liquid at 1.012-1.028 of the wall's rate, and the largest k in the liquid
+// grows 8.2e-6 -> 8.9e-6 m^2/s^2 over the last quarter, where it should decay. Fixed on
+// the way: the wall function's slip next to a turning wall (it saw omega x distance as
+// slip; the liquid turned 3-5 % too fast), the stress on staircase wall edges, and the
+// stress's density across the free surface (the liquid's stress drove the air). What is
+// left is the stabilising split of T-1 (docs/theory.md 9.1): its eddy-viscosity part,
+// nu_t ~ 12 nu while the stresses themselves are ~1e-5 m^2/s^2, is added compact and
+// taken out wide, and the two differ near the walls. Without the split the liquid turns
+// at 0.989-1.005 (as laminar) but k grows faster and the channel's U_b+ error rises to
+// +17.9 %. Run it with --gtest_also_run_disabled_tests.
 TEST(RotatingTank, DISABLED_RsmSpinUpGivesTheParaboloidAndInventsNoTurbulence) {
   const SpinResult r = run_rotating_tank("rsm", kShortTurbulent);
   expect_paraboloid(r);

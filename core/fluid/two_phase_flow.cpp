@@ -223,6 +223,11 @@ const char* TwoPhaseFlow::turbulent_stress_name(int i, int j) {
   return names[i][j];
 }
 
+const char* TwoPhaseFlow::turbulent_stress_edge_name(int a) {
+  static const char* names[3] = {"turbulent_stress_edge_x", "turbulent_stress_edge_y", "turbulent_stress_edge_z"};
+  return names[a];
+}
+
 const char* TwoPhaseFlow::open_fraction_name(int d) {
   static const char* names[3] = {"open_fraction_x", "open_fraction_y", "open_fraction_z"};
   return names[d];
@@ -383,9 +388,12 @@ void TwoPhaseFlow::viscous_acceleration(const State& state) {
   // the explicit part of a Reynolds-stress model's stress (Pa), cell-centred, symmetric
   const bool stressed = state.fields.has(turbulent_stress_name(0, 0));
   const double* ts[3][3] = {};
-  if (stressed)
+  const double* edge_in[3] = {};
+  if (stressed) {
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) ts[i][j] = state.fields.get(turbulent_stress_name(i, j)).data();
+    for (int e = 0; e < 3; ++e) edge_in[e] = state.fields.get(turbulent_stress_edge_name(e)).data();
+  }
   for (int c = 0; c < 3; ++c) {
     const long sc = g.stride(c);
     double* acc = accel_[c].data();
@@ -393,7 +401,7 @@ void TwoPhaseFlow::viscous_acceleration(const State& state) {
     for_faces(g, c, first_face(g, c), g.n(c), [&](long f) {
       // d/dx_d of tau_cd = mu (du_c/dx_d + du_d/dx_c): normal stresses at cell centres,
       // shear stresses on the cell edges (mu averaged over the 4 cells of the edge).
-      double div = 0.0;
+      double div = 0.0, kinematic = 0.0;  // kinematic: div of the turbulent stress per unit mass
       for (int d = 0; d < 3; ++d) {
         if (d == c) {
           const double hi = 2.0 * mu[f] * (uc[f + sc] - uc[f]) * ih;
@@ -409,16 +417,18 @@ void TwoPhaseFlow::viscous_acceleration(const State& state) {
           const double t1 = mu1 * ((uc[e1] - uc[e1 - sd]) + (ud[e1] - ud[e1 - sc])) * ih;
           div += (t1 - t0) * ih;
           if (stressed) {
+            // zero on the edges that lie on a wall, whose shear is the wall function's
             const double* T = ts[c][d];
-            const double T0 = 0.25 * (T[e0] + T[e0 - sc] + T[e0 - sd] + T[e0 - sc - sd]);
-            const double T1 = 0.25 * (T[e1] + T[e1 - sc] + T[e1 - sd] + T[e1 - sc - sd]);
-            div += (T1 - T0) * ih;
+            const double* in = edge_in[3 - c - d];
+            const double T0 = in[e0] * 0.25 * (T[e0] + T[e0 - sc] + T[e0 - sd] + T[e0 - sc - sd]);
+            const double T1 = in[e1] * 0.25 * (T[e1] + T[e1 - sc] + T[e1 - sd] + T[e1 - sc - sd]);
+            kinematic += (T1 - T0) * ih;
           }
         }
       }
-      if (stressed) div += (ts[c][c][f] - ts[c][c][f - sc]) * ih;
+      if (stressed) kinematic += (ts[c][c][f] - ts[c][c][f - sc]) * ih;
       const double rho_f = 0.5 * (props_.rho(a[f - sc]) + props_.rho(a[f]));
-      acc[f] = div / rho_f;
+      acc[f] = div / rho_f + kinematic;
     });
   }
 }

@@ -143,6 +143,8 @@ void TurbulenceModule::setup(State& state) {
   if (model_ == TurbulenceModel::rsm)
     for (int i = 0; i < 3; ++i)
       for (int j = i; j < 3; ++j) state.fields.add(g, TwoPhaseFlow::turbulent_stress_name(i, j), FieldLocation::cell, false);
+  if (model_ == TurbulenceModel::rsm)
+    for (int a = 0; a < 3; ++a) state.fields.add(g, TwoPhaseFlow::turbulent_stress_edge_name(a), FieldLocation::cell, false);
   rho_ = nu_ = nut_ = k_tmp_ = eps_tmp_ = g.make_field(0.0);
   if (model_ == TurbulenceModel::k_epsilon) production_ = g.make_field(0.0);
   for (auto& a : grad_) a = g.make_field(0.0);
@@ -198,6 +200,12 @@ void TurbulenceModule::prepare(State& state) {
   walls_ = WallLayout::build(g, bc_,
                              {&state.fields.get(TwoPhaseFlow::open_fraction_name(0)), &state.fields.get(TwoPhaseFlow::open_fraction_name(1)),
                               &state.fields.get(TwoPhaseFlow::open_fraction_name(2))});
+  if (model_ == TurbulenceModel::rsm)
+    for (int a = 0; a < 3; ++a) {
+      auto& e = state.fields.get(TwoPhaseFlow::turbulent_stress_edge_name(a));
+      const auto& in = walls_.edge_in_fluid[static_cast<std::size_t>(a)];
+      for (std::size_t m = 0; m < e.size(); ++m) e[m] = in[m];
+    }
   fluid_cells_ = 0;
   for (int k = 0; k < g.nz(); ++k)
     for (int j = 0; j < g.ny(); ++j)
@@ -265,6 +273,8 @@ void TurbulenceModule::wall_gradients(const State& state) {
     const double nu = nu_[static_cast<std::size_t>(c)];
     const double nu_w = C_.wall_viscosity(k, nu, yp);
     const double slope = nu_w / (yp * (nu + nut_[static_cast<std::size_t>(c)]));  // dU/dn per unit U_t
+    double g0[9];  // the resolved gradient: a corner cell's second wall reads it unchanged
+    for (int m = 0; m < 9; ++m) g0[m] = grad_[static_cast<std::size_t>(m)][static_cast<std::size_t>(c)];
     for (int d = 0; d < 3; ++d) {
       const bool lo = (w >> (2 * d)) & 1u, hi = (w >> (2 * d + 1)) & 1u;
       if (lo == hi) continue;  // no wall along d, or walls on both sides (a one-cell gap)
@@ -276,8 +286,17 @@ void TurbulenceModule::wall_gradients(const State& state) {
         double ui = 0.5 * (u[i][c] + u[i][c + si]);
         // relative to the wall: the solid beyond moves with its faces' velocity (zero, or
         // omega x r for a turning vessel); a thin baffle stands still
-        if (!walls_.is_box_wall(c, d, hi) && !walls_.fluid[static_cast<std::size_t>(beyond)]) ui -= 0.5 * (u[i][beyond] + u[i][beyond + si]);
-        grad_[static_cast<std::size_t>(3 * i + d)][static_cast<std::size_t>(c)] = n_d * slope * ui;
+        const bool box = walls_.is_box_wall(c, d, hi);
+        if (!box && !walls_.fluid[static_cast<std::size_t>(beyond)]) ui -= 0.5 * (u[i][beyond] + u[i][beyond + si]);
+        // The shear the fluid's operator applies on the wall edge is mu_edge (du_i/dx_d +
+        // du_d/dx_i): it vanishes where the liquid turns rigidly with a turning wall, though
+        // u_i differs across the edge by omega times the distance. The wall function acts
+        // on that strain, so the slip it sees is u_i - u_i,wall + n_d dist du_d/dx_i (dist:
+        // cell to where the wall's velocity is held, y_p for a box side, 2 y_p for a solid
+        // cell), and the wall-normal derivative is what leaves du_d/dx_i over.
+        const double g_di = g0[3 * d + i];
+        const double slip = ui + n_d * (box ? yp : 2.0 * yp) * g_di;
+        grad_[static_cast<std::size_t>(3 * i + d)][static_cast<std::size_t>(c)] = n_d * slope * slip - g_di;
       }
     }
   });
@@ -622,8 +641,8 @@ void TurbulenceModule::publish(State& state) {
   }
   wrap_periodic(g, mt);
   if (!rsm) return;
-  // explicit stress of the RSM: -rho (R - 2/3 k I) - 2 mu_t S, the eddy-viscosity part
-  // being what the fluid's operator adds back with turbulent_viscosity
+  // explicit stress of the RSM per unit mass: -(R - 2/3 k I) - 2 nu_t S, the eddy-viscosity
+  // part being what the fluid's operator adds back with turbulent_viscosity
   const double* Rf[6];
   for (int c = 0; c < 6; ++c) Rf[c] = state.fields.get(stress_name(c)).data();
   double* T[6];
@@ -640,26 +659,14 @@ void TurbulenceModule::publish(State& state) {
     const double k = 0.5 * (Rf[0][c] + Rf[1][c] + Rf[2][c]);
     for (int m = 0; m < 6; ++m) {
       const int a = kI[m], b = kJ[m];
-      T[m][c] = -rho_[u] * (Rf[m][c] - (a == b ? 2.0 / 3.0 * k : 0.0)) - 2.0 * rho_[u] * nut_[u] * S[a][b];
+      T[m][c] = -(Rf[m][c] - (a == b ? 2.0 / 3.0 * k : 0.0)) - 2.0 * nut_[u] * S[a][b];
     }
   });
-  // beyond a wall the stress is the odd mirror, so that it vanishes on the wall edges
+  // the ghosts only matter across periodic and open sides: the fluid zeroes the stress
+  // on every wall edge (turbulent_stress_edge_*), whose shear is the wall function's
   for (int m = 0; m < 6; ++m) {
     auto& t = state.fields.get(TwoPhaseFlow::turbulent_stress_name(kI[m], kJ[m]));
     g.fill_ghosts(t);
-    for (int k = 0; k < g.nz(); ++k)
-      for (int j = 0; j < g.ny(); ++j)
-        for (int i = 0; i < g.nx(); ++i) {
-          const long c = g.index(i, j, k);
-          const std::uint8_t w = walls_.walls[static_cast<std::size_t>(c)];
-          if (!w) continue;
-          for (int d = 0; d < 3; ++d)
-            for (int hi = 0; hi < 2; ++hi) {
-              if (!((w >> (2 * d + hi)) & 1u)) continue;
-              const long o = hi ? c + g.stride(d) : c - g.stride(d);
-              if (walls_.is_box_wall(c, d, hi) || !walls_.fluid[static_cast<std::size_t>(o)]) t[static_cast<std::size_t>(o)] = -t[static_cast<std::size_t>(c)];
-            }
-        }
     wrap_periodic(g, t);
   }
 }

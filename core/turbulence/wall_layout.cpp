@@ -1,5 +1,6 @@
 #include "turbulence/wall_layout.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -68,6 +69,47 @@ WallLayout WallLayout::build(const Grid& g, const FluidBoundaries& bc, const std
         }
         if (w.walls[static_cast<std::size_t>(c)]) ++w.wall_cells;
       }
+
+  // The edges: the face between cell q - e_dir and cell q passes when both cells are in
+  // the box (or wrap to it) and `passable` says so; on a side of the box it passes when
+  // that side is open (fluid leaves there) and the inside cell holds fluid.
+  const auto side_of = [&](int d, int hi) { return bc.side[static_cast<std::size_t>(2 * d + hi)]; };
+  const auto face_passes = [&](int dir, std::array<int, 3> q) {
+    for (int a = 0; a < 3; ++a) {
+      const int top = a == dir ? g.n(a) : g.n(a) - 1;  // a face index runs to n along its own axis
+      if (q[a] >= 0 && q[a] <= top) continue;
+      if (g.boundary(a) == BoundaryKind::periodic) {
+        q[a] = (q[a] % g.n(a) + g.n(a)) % g.n(a);
+        continue;
+      }
+      if (side_of(a, q[a] > 0 ? 1 : 0) != FluidSide::open) return false;
+      q[a] = std::clamp(q[a], 0, top);
+    }
+    if (g.boundary(dir) != BoundaryKind::periodic && (q[dir] == 0 || q[dir] == g.n(dir))) {
+      const int hi = q[dir] == 0 ? 0 : 1;
+      if (side_of(dir, hi) != FluidSide::open) return false;
+      if (hi) --q[dir];
+      return w.fluid[static_cast<std::size_t>(g.index(q[0], q[1], q[2]))] != 0;
+    }
+    return w.passable[static_cast<std::size_t>(dir)][static_cast<std::size_t>(g.index(q[0], q[1], q[2]))] != 0;
+  };
+  for (int a = 0; a < 3; ++a) {
+    auto& e = w.edge_in_fluid[static_cast<std::size_t>(a)];
+    e.assign(n, 0);
+    const int c = (a + 1) % 3, d = (a + 2) % 3;
+    for (int k = 0; k <= g.nz(); ++k)
+      for (int j = 0; j <= g.ny(); ++j)
+        for (int i = 0; i <= g.nx(); ++i) {
+          const std::array<int, 3> x = {i, j, k};
+          if (x[a] == g.n(a)) continue;
+          std::array<int, 3> xc = x, xd = x;
+          --xc[c];
+          --xd[d];
+          // the four faces around the edge: two normal to c, two normal to d
+          const bool in = face_passes(c, x) && face_passes(c, xd) && face_passes(d, x) && face_passes(d, xc);
+          e[static_cast<std::size_t>(g.index(i, j, k))] = in;
+        }
+  }
 
   // Nearest wall face centre of every fluid cell: seeded from the wall faces, then
   // propagated between neighbours in forward and backward raster sweeps (a vector
