@@ -70,7 +70,6 @@ SpinResult run_rotating_tank(const std::string& model, const std::vector<std::st
   const double R = 0.5 * p.real("geometry.diameter"), h = g.h();
   r.h = h;
   const auto& alpha = s.fields.get("alpha");
-  const auto& open = s.fields.get("open_fraction_z");
   std::vector<double> rr, zs;
   for (int j = 0; j < g.ny(); ++j)
     for (int i = 0; i < g.nx(); ++i) {
@@ -83,7 +82,6 @@ SpinResult run_rotating_tank(const std::string& model, const std::vector<std::st
         if (g.cell_centre(i, j, k)[2] < axis[2]) continue;
         z += std::clamp(alpha[static_cast<std::size_t>(c)], 0.0, 1.0) * h;
       }
-      (void)open;
       rr.push_back(rad);
       zs.push_back(z);
     }

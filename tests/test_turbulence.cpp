@@ -9,6 +9,7 @@
 #include "support.hpp"
 #include "turbulence/realizability.hpp"
 #include "turbulence/turbulence_module.hpp"
+#include "turbulence/wall_layout.hpp"
 #include "geometry/rotating_impeller.hpp"
 #include "geometry/tank_geometry_module.hpp"
 
@@ -211,6 +212,85 @@ double rotating_decay_error(const std::string& model) {
   return worst;
 }
 }  // namespace
+
+// The edges on which the turbulent stress must vanish: those around a solid cell, on a
+// no-slip or free-slip side of the box; those across a periodic side stay in the fluid.
+TEST(WallLayout, EdgesOnWallsAreOutOfTheFluid) {
+  const Grid g({6, 6, 6}, 0.01, Vec3::Zero(), {BoundaryKind::periodic, BoundaryKind::wall, BoundaryKind::wall});
+  FluidBoundaries bc;
+  bc.side[0] = bc.side[1] = FluidSide::periodic;
+  bc.side[5] = FluidSide::free_slip;
+  std::array<std::vector<double>, 3> open = {g.make_field(1.0), g.make_field(1.0), g.make_field(1.0)};
+  const long solid = g.index(3, 3, 3);
+  for (int d = 0; d < 3; ++d) {
+    open[static_cast<std::size_t>(d)][static_cast<std::size_t>(solid)] = 0.0;
+    open[static_cast<std::size_t>(d)][static_cast<std::size_t>(solid + g.stride(d))] = 0.0;
+  }
+  const WallLayout w = WallLayout::build(g, bc, {&open[0], &open[1], &open[2]});
+  const auto edge = [&](int a, int i, int j, int k) { return static_cast<int>(w.edge_in_fluid[static_cast<std::size_t>(a)][static_cast<std::size_t>(g.index(i, j, k))]); };
+  // z-edges at the four vertical corners of the solid cell, and just beside them
+  EXPECT_EQ(edge(2, 3, 3, 3), 0);
+  EXPECT_EQ(edge(2, 4, 4, 3), 0);
+  EXPECT_EQ(edge(2, 4, 3, 3), 0);
+  EXPECT_EQ(edge(2, 3, 3, 2), 1);  // the cell below is fluid
+  EXPECT_EQ(edge(2, 5, 5, 3), 1);
+  // x-edges on the no-slip side y = 0 and one cell in; y-edges on the free-slip lid
+  EXPECT_EQ(edge(0, 1, 0, 2), 0);
+  EXPECT_EQ(edge(0, 1, 1, 2), 1);
+  EXPECT_EQ(edge(1, 1, 2, 6), 0);
+  EXPECT_EQ(edge(1, 1, 2, 5), 1);
+  // z-edges on the periodic side x = 0 wrap into the fluid
+  EXPECT_EQ(edge(2, 0, 2, 1), 1);
+}
+
+// Liquid turning rigidly with its turning vessel has no strain at the wall either: the
+// wall function must see no slip there, though the velocity differs from the wall's by
+// omega times the distance (k-epsilon, whose production 2 nu_t S:S would show any).
+TEST(TurbulenceRotation, WallFunctionsSeeNoSlipWhereTheLiquidTurnsWithItsVessel) {
+  const CaseParameters p = load_case_file(case_schema(), std::string(DEMVOF_SOURCE_DIR) + "/cases/validation/rotating-tank.toml",
+                                          {"turbulence.model=\"k_epsilon\"", "domain.cells=[20,20,20]", "output.progress_interval=1000"});
+  auto sim = make_simulation(p, test::scratch_dir("rigid-wall"));
+  sim->add_module(std::make_unique<geometry::TankGeometry>(p));
+  sim->start();
+  State& s = sim->state();
+  const Grid& g = s.grid;
+  const double omega = p.real("geometry.vessel_speed");
+  const Vec3 axis = p.vec3("geometry.bottom_center");
+  for (int d = 0; d < 2; ++d) {  // every face, the solid's included, in rigid rotation
+    auto& u = s.fields.get(face_velocity_name(d));
+    for (int k = -2; k < g.nz() + 2; ++k)
+      for (int j = -2; j < g.ny() + 2; ++j)
+        for (int i = -2; i < g.nx() + 2; ++i) {
+          Vec3 x = g.cell_centre(i, j, k) - axis;
+          x[d] -= 0.5 * g.h();
+          u[static_cast<std::size_t>(g.index(i, j, k))] = d == 0 ? -omega * x[1] : omega * x[0];
+        }
+  }
+  Module* turb = nullptr;
+  for (const auto& m : sim->modules())
+    if (m->name() == "turbulence") turb = m.get();
+  turb->prepare(s);  // the eddy viscosity and wall gradients of this velocity
+  const auto& k = s.fields.get("turbulent_kinetic_energy");
+  const std::vector<double>* open[3] = {&s.fields.get(TwoPhaseFlow::open_fraction_name(0)), &s.fields.get(TwoPhaseFlow::open_fraction_name(1)),
+                                        &s.fields.get(TwoPhaseFlow::open_fraction_name(2))};
+  const double k0 = k[static_cast<std::size_t>(g.index(g.nx() / 2, g.ny() / 2, g.nz() / 2))];
+  for (int n = 0; n < 200; ++n) turb->advance(s, 1e-3);
+  // no production anywhere: no cell's k rises above the uniform start (diffusion cannot
+  // raise a maximum). Measured: 0.9993 k0; with the wall's omega x distance taken for
+  // slip (the defect this guards against) the wall cells' k rose to 1.33 k0.
+  double k_max = 0.0;
+  for (int kk = 0; kk < g.nz(); ++kk)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const long c = g.index(i, j, kk);
+        bool fluid = false;  // a cell with an open face
+        for (int d = 0; d < 3; ++d)
+          fluid = fluid || (*open[d])[static_cast<std::size_t>(c)] > 0.5 || (*open[d])[static_cast<std::size_t>(c + g.stride(d))] > 0.5;
+        if (fluid) k_max = std::max(k_max, k[static_cast<std::size_t>(c)]);
+      }
+  std::printf("k max / k0 after 0.2 s of rigid rotation with the vessel: %.6f\n", k_max / k0);
+  EXPECT_LE(k_max, k0 * (1.0 + 1e-9));
+}
 
 TEST(TurbulenceRotation, NoModelProducesTurbulenceInSolidBodyRotation) {
   // the implicit destruction is first order in dt / tau = 0.002: 1e-3 is its error, far

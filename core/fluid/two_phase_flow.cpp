@@ -385,7 +385,7 @@ void TwoPhaseFlow::viscous_acceleration(const State& state) {
   const double* mu = mu_cell_.data();  // filled from this step's alpha by viscous_rate() in begin_step
   const double* a = alpha.data();
   const double* u[3] = {state.fields.get("u_x").data(), state.fields.get("u_y").data(), state.fields.get("u_z").data()};
-  // the explicit part of a Reynolds-stress model's stress (Pa), cell-centred, symmetric
+  // the explicit part of a Reynolds-stress model's stress per unit mass (m^2/s^2), cell-centred, symmetric
   const bool stressed = state.fields.has(turbulent_stress_name(0, 0));
   const double* ts[3][3] = {};
   const double* edge_in[3] = {};

@@ -86,15 +86,16 @@ class TwoPhaseFlow : public Module {
   /// Registry name of component (i, j) of the turbulence model's explicit stress per unit
   /// mass ("turbulent_stress_xy", ...; symmetric), m^2/s^2, cell-centred: its divergence
   /// joins the viscous acceleration as it is (kinematic, so that the stress of the
-  /// liquid's cells does not accelerate the air of the face beside them). The eddy viscosity comes as the cell field
-  /// "turbulent_viscosity" (Pa s), added to the molecular one.
+  /// liquid's cells does not accelerate the air of the face beside them). The eddy
+  /// viscosity comes as the cell field "turbulent_viscosity" (Pa s), added to the
+  /// molecular one.
   static const char* turbulent_stress_name(int i, int j);
   /// 1 on the cell edges (along axis a, at each cell's low corner in the other two) that
   /// lie inside the fluid, 0 on walls, where the turbulent stress vanishes; published
   /// with the stress.
   static const char* turbulent_stress_edge_name(int a);
   /// Registry name of the stress acceleration on faces along d ("stress_acceleration_x",
-  /// ...), m/s^2: div(tau + turbulent stress) / rho_f of the last step, published when
+  /// ...), m/s^2: div(tau) / rho_f + div(T) (T per unit mass) of the last step, published when
   /// the particles feel the stress force (coupling.stress_force).
   static const char* stress_acceleration_name(int d);
   /// Registry name of the particles' pull on the fluid on faces along d

@@ -32,12 +32,12 @@ struct WallLayout {
   /// Per padded cell: distance (m) to the nearest wall face centre, and the unit normal
   /// pointing from that wall into the fluid; a large distance where there is no wall.
   std::vector<double> wall_distance;
+  std::array<std::vector<double>, 3> wall_normal;
   /// Per edge orientation a (the axis the edge runs along), per padded cell: 1 where
   /// the edge at that cell's low corner in the two other axes lies inside the fluid
   /// (the four faces around it pass), 0 on a wall (a solid cell's side, a baffle, a
   /// no-slip or free-slip side of the box). The Reynolds stress is zero on a wall edge.
   std::array<std::vector<std::uint8_t>, 3> edge_in_fluid;
-  std::array<std::vector<double>, 3> wall_normal;
   long wall_cells = 0;
 
   static WallLayout build(const Grid& g, const FluidBoundaries& bc, const std::array<const std::vector<double>*, 3>& open);
