@@ -22,8 +22,14 @@ struct SpinResult {
   double air_omega_ratio = 0.0;  // the air's rotation rate 10 mm above the rim of the liquid, half way to the wall
 };
 
-// The largest turbulent kinetic energy in the liquid and in the air (0, 0 when laminar).
-std::pair<double, double> k_max_by_phase(const State& s) {
+// The largest turbulent kinetic energy in the liquid and in the air (0, 0 when laminar),
+// over the fluid cells (the solid's cells keep their initial values).
+std::pair<double, double> k_max_by_phase(const Simulation& sim) {
+  const State& s = sim.state();
+  const TurbulenceModule* turb = nullptr;
+  for (const auto& m : sim.modules())
+    if (auto* t = dynamic_cast<const TurbulenceModule*>(m.get())) turb = t;
+  if (!turb) return {0.0, 0.0};
   const Grid& g = s.grid;
   const auto& alpha = s.fields.get("alpha");
   const bool rsm = s.fields.has("reynolds_stress_xx");
@@ -37,6 +43,7 @@ std::pair<double, double> k_max_by_phase(const State& s) {
     for (int j = 0; j < g.ny(); ++j)
       for (int i = 0; i < g.nx(); ++i) {
         const long c = g.index(i, j, kk);
+        if (!turb->walls().fluid[static_cast<std::size_t>(c)]) continue;
         const double kc = rsm ? 0.5 * (R[0][c] + R[1][c] + R[2][c]) : k[c];
         (alpha[static_cast<std::size_t>(c)] >= 0.5 ? liquid : air) = std::max(alpha[static_cast<std::size_t>(c)] >= 0.5 ? liquid : air, kc);
       }
@@ -60,7 +67,7 @@ SpinResult run_rotating_tank(const std::string& model, const std::vector<std::st
     if (!late && sim->state().time >= 0.75 * end) {
       // the turbulence left from the spin-up, once the liquid turns as a solid body
       late = true;
-      std::tie(r.k_liquid_late, r.k_air_late) = k_max_by_phase(sim->state());
+      std::tie(r.k_liquid_late, r.k_air_late) = k_max_by_phase(*sim);
     }
   }
   const State& s = sim->state();
@@ -115,7 +122,7 @@ SpinResult run_rotating_tank(const std::string& model, const std::vector<std::st
     const double rad = g.cell_centre(i, j, ka)[0] - axis[0];
     if (ka < g.nz()) r.air_omega_ratio = u[static_cast<std::size_t>(g.index(i, j, ka))] / (omega * rad);
   }
-  std::tie(r.k_liquid_end, r.k_air_end) = k_max_by_phase(s);
+  std::tie(r.k_liquid_end, r.k_air_end) = k_max_by_phase(*sim);
   const Diagnostics d = test::diagnostics_of(*sim);
   r.vortex_depth = test::diag(d, "vortex_depth");
   for (const auto& [k, v] : d)
@@ -131,8 +138,7 @@ SpinResult run_rotating_tank(const std::string& model, const std::vector<std::st
 
 // The short form: 3.25 mm cells (the case's 2.5 mm in docs/validation.md).
 const std::vector<std::string> kShort = {"domain.cells=[20,20,20]"};
-// with a model the eddy viscosity speeds the spin-up, and stiffens the explicit viscous
-// step at the interface (nu_t up to 15 nu): 6 s of the 8
+// with a model, 6 s of the 8 (over four spin-up times) keeps the validation label short
 const std::vector<std::string> kShortTurbulent = {"domain.cells=[20,20,20]", "time.end=6"};
 
 void expect_paraboloid(const SpinResult& r) { EXPECT_LT(r.worst_error, r.h); }  // within one cell
@@ -145,13 +151,14 @@ TEST(RotatingTank, LaminarSpinUpGivesTheParaboloidWithinOneCell) {
   EXPECT_LT(r.omega_ratio_max, 1.03);
 }
 
-// The spin-up's shear layers do make turbulence (the models are high-Reynolds-number
-// ones, at Re = omega R^2 / nu = 200); what is left of it when the liquid turns as a
-// solid body must decay (TurbulenceRotation.NoModelProducesTurbulenceInSolidBodyRotation
-// shows the exact decay law in that flow), and the surface must be the paraboloid. The
-// liquid is judged: the air above it, spun up through its surface under a free-slip lid,
-// still turns at 0.77-0.90 of the wall's rate at 6 s, so its shear makes turbulence
-// legitimately. Its rotation within 3 % of the wall's, as laminar, for the same reason.
+// No model may invent turbulence in solid-body rotation
+// (TurbulenceRotation.NoModelProducesTurbulenceInSolidBodyRotation shows the exact decay
+// law in that flow): what the spin-up left in the liquid must decay, and the surface must
+// be the paraboloid. At Re = omega R^2 / nu = 200 the real flow is laminar; both models
+// measured their turbulence dying (k-epsilon 9.2e-7 -> 5.5e-7, RSM 3.9e-10 -> 3.0e-11
+// m^2/s^2 over the last quarter, from k0 = 1.5e-6) and the liquid at 0.989-1.005 of the
+// wall's rate, as laminar. The liquid is judged: the air above it, spun up through its
+// surface under a free-slip lid, turns at 0.38 of the wall's rate at 6 s.
 void expect_decaying_turbulence(const SpinResult& r) {
   EXPECT_GT(r.k_liquid_late, 0.0);
   EXPECT_LT(r.k_liquid_end, r.k_liquid_late);
@@ -165,18 +172,12 @@ TEST(RotatingTank, KEpsilonSpinUpGivesTheParaboloidAndInventsNoTurbulence) {
   expect_decaying_turbulence(r);
 }
 
-// DISABLED, a known defect (issue 8). Measured at 3.25 mm, 6 s: surface within 0.13 of a
-// cell, the liquid at 1.012-1.028 of the wall's rate, and the largest k in the liquid
-// grows 8.2e-6 -> 8.9e-6 m^2/s^2 over the last quarter, where it should decay. Fixed on
-// the way: the wall function's slip next to a turning wall (it saw omega x distance as
-// slip; the liquid turned 3-5 % too fast), the stress on staircase wall edges, and the
-// stress's density across the free surface (the liquid's stress drove the air). What is
-// left is the stabilising split of T-1 (docs/theory.md 9.1): its eddy-viscosity part,
-// nu_t ~ 12 nu while the stresses themselves are ~1e-5 m^2/s^2, is added compact and
-// taken out wide, and the two differ near the walls. Without the split the liquid turns
-// at 0.989-1.005 (as laminar) but k grows faster and the channel's U_b+ error rises to
-// +17.9 %. Run it with --gtest_also_run_disabled_tests.
-TEST(RotatingTank, DISABLED_RsmSpinUpGivesTheParaboloidAndInventsNoTurbulence) {
+// The RSM's own defect here was the wall cells' epsilon (docs/validation.md, section 9):
+// with only the scalable log-layer value, weak turbulence in a wall cell had a time scale
+// of ~300 s, the wall shear kept it growing, and the liquid turned 1.2-2.8 % faster than
+// its wall; with the viscous sublayer's 2 nu k / y_p^2 it dies and the liquid turns as
+// laminar.
+TEST(RotatingTank, RsmSpinUpGivesTheParaboloidAndInventsNoTurbulence) {
   const SpinResult r = run_rotating_tank("rsm", kShortTurbulent);
   expect_paraboloid(r);
   expect_decaying_turbulence(r);

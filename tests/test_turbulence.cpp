@@ -7,6 +7,7 @@
 
 #include "channel_profile.hpp"
 #include "support.hpp"
+#include "turbulence/cell_transport.hpp"
 #include "turbulence/realizability.hpp"
 #include "turbulence/turbulence_module.hpp"
 #include "turbulence/wall_layout.hpp"
@@ -215,6 +216,99 @@ double rotating_decay_error(const std::string& model) {
 
 // The edges on which the turbulent stress must vanish: those around a solid cell, on a
 // no-slip or free-slip side of the box; those across a periodic side stay in the fluid.
+TEST(WallFunctions, EpsilonIsTheLogLayersInItAndTheViscousSublayersBelowIt) {
+  // docs/theory.md T-6a. In the log layer (y* = u* y_p / nu >= 11.06) the wall cell's
+  // epsilon is u*^3 / (kappa y_p); deep in the sublayer it is the wall limit of the
+  // dissipation, 2 nu k / y_p^2, whose time scale y_p^2 / (2 nu) does not grow as k falls
+  // (the scalable value alone gave k / epsilon = 11.06 kappa nu / (C_mu k)); the two meet
+  // at y* = (2 x 11.06 kappa / C_mu^(1/2))^(1/2) = 5.5.
+  const TurbulenceConstants C;
+  const double nu = 5e-5, yp = 1.625e-3, cmu4 = std::pow(C.c_mu, 0.25);
+  auto k_at = [&](double ystar) { return std::pow(ystar * nu / (yp * cmu4), 2); };
+  const double k_log = k_at(30.0), us = cmu4 * std::sqrt(k_log);
+  EXPECT_NEAR(C.wall_epsilon(k_log, nu, yp) / (us * us * us / (C.kappa * yp)), 1.0, 1e-12);
+  for (const double ystar : {0.05, 0.5, 2.0}) {
+    const double k = k_at(ystar);
+    EXPECT_NEAR(C.wall_epsilon(k, nu, yp) / (2.0 * nu * k / (yp * yp)), 1.0, 1e-12) << "y* " << ystar;
+    EXPECT_NEAR(k / C.wall_epsilon(k, nu, yp), yp * yp / (2.0 * nu), 1e-12);
+  }
+  const double meet = std::sqrt(2.0 * C.y_star_min * C.kappa / std::sqrt(C.c_mu)), km = k_at(meet), um = cmu4 * std::sqrt(km);
+  const double yeff = C.y_star_min * nu / um;
+  EXPECT_NEAR(std::pow(C.c_mu, 0.75) * std::pow(km, 1.5) / (C.kappa * yeff), 2.0 * nu * km / (yp * yp), 1e-12 * km);
+  // at k = 8e-6 m^2/s^2 (the rotating tank's wall cells, y* = 0.05) the log-layer value
+  // alone lives ~300 s; the sublayer's 0.026 s
+  EXPECT_LT(8e-6 / C.wall_epsilon(8e-6, nu, yp), 0.03);
+}
+
+TEST(CellTransport, CrossDiffusionSpreadsAGaussianAlongTheTensorsAxes) {
+  // Daly & Harlow's diffusion with a uniform tensor D (off-diagonal D_xy, D_yz included):
+  // a Gaussian's second moments grow as 2 D t exactly, the mixed ones too, since the
+  // scheme differences a quadratic exactly and the moments grow linearly in time (so the
+  // explicit step is exact for them); the total is conserved to round-off. A cross term
+  // of the wrong sign would give -2 D_xy t; without it, 0.
+  const int n = 48;
+  const double h = 0.01;
+  const Grid g({n, n, n}, h, Vec3::Zero(), {BoundaryKind::periodic, BoundaryKind::periodic, BoundaryKind::periodic});
+  FluidBoundaries bc;
+  for (auto& s : bc.side) s = FluidSide::periodic;
+  std::array<std::vector<double>, 3> open = {g.make_field(1.0), g.make_field(1.0), g.make_field(1.0)};
+  const WallLayout w = WallLayout::build(g, bc, {&open[0], &open[1], &open[2]});
+  const double Dd[3] = {2e-3, 1e-3, 1.5e-3}, Dx[3] = {6e-4, 0.0, -4e-4};  // xx yy zz; xy xz yz
+  std::array<std::vector<double>, 3> gd, gx;
+  for (int d = 0; d < 3; ++d) gd[static_cast<std::size_t>(d)] = g.make_field(Dd[d]), gx[static_cast<std::size_t>(d)] = g.make_field(Dx[d]);
+  const std::vector<double> zero = g.make_field(0.0);
+  TransportInputs in;
+  in.grid = &g;
+  in.walls = &w;
+  in.u = {zero.data(), zero.data(), zero.data()};
+  in.gamma = {gd[0].data(), gd[1].data(), gd[2].data()};
+  in.gamma_cross = {gx[0].data(), gx[1].data(), gx[2].data()};
+  std::array<std::vector<double>, 3> work;
+  in.cross_work = &work;
+  const double s0 = 3.0 * h, x0 = 0.5 * n * h;
+  std::vector<double> phi = g.make_field(0.0), next = phi;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const Vec3 x = g.cell_centre(i, j, k) - Vec3(x0, x0, x0);
+        phi[static_cast<std::size_t>(g.index(i, j, k))] = std::exp(-x.squaredNorm() / (2.0 * s0 * s0));
+      }
+  const auto moments = [&](const std::vector<double>& f, double& total, double M[3][3]) {
+    total = 0.0;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) M[a][b] = 0.0;
+    for (int k = 0; k < n; ++k)
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const double v = f[static_cast<std::size_t>(g.index(i, j, k))];
+          const Vec3 x = g.cell_centre(i, j, k) - Vec3(x0, x0, x0);
+          total += v;
+          for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) M[a][b] += v * x[a] * x[b];
+        }
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) M[a][b] /= total;
+  };
+  double total0, M0[3][3];
+  moments(phi, total0, M0);
+  const double dt = 0.5 / stable_rate(in);
+  const int steps = 40;  // sigma 3 h -> 4 h: the tails at the box's sides stay below 1e-7
+  for (int s = 0; s < steps; ++s) {
+    g.fill_ghosts(phi);
+    transport_cells(in, phi, dt, next);
+    std::swap(phi, next);
+  }
+  double total1, M1[3][3];
+  moments(phi, total1, M1);
+  const double t = steps * dt;
+  const double D[3][3] = {{Dd[0], Dx[0], Dx[1]}, {Dx[0], Dd[1], Dx[2]}, {Dx[1], Dx[2], Dd[2]}};
+  std::printf("sigma grew from %.1f h to %.1f h along x; M_xy %.6e (2 D_xy t %.6e), M_yz %.6e (%.6e)\n", s0 / h, std::sqrt(M1[0][0]) / h,
+              M1[0][1] - M0[0][1], 2 * D[0][1] * t, M1[1][2] - M0[1][2], 2 * D[1][2] * t);
+  EXPECT_NEAR(total1 / total0, 1.0, 1e-12);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) EXPECT_NEAR(M1[a][b] - M0[a][b], 2.0 * D[a][b] * t, 1e-6 * 2.0 * Dd[0] * t) << a << b;
+}
+
 TEST(WallLayout, EdgesOnWallsAreOutOfTheFluid) {
   const Grid g({6, 6, 6}, 0.01, Vec3::Zero(), {BoundaryKind::periodic, BoundaryKind::wall, BoundaryKind::wall});
   FluidBoundaries bc;

@@ -77,6 +77,10 @@ void TurbulenceModule::register_keys(Schema& s) {
          .description = "k_epsilon: cap the eddy viscosity at k / (3 lambda_max(S)) so that no Boussinesq normal "
                         "stress turns negative (the RSM always projects its stresses onto the realisable set)",
          .default_value = Value{true}});
+  s.add({.key = "turbulence.cross_diffusion", .type = ValueType::boolean,
+         .description = "RSM: the off-diagonal terms C_s (k / epsilon) R_kl, k != l, of Daly & Harlow's diffusion "
+                        "tensor (and C_eps's for epsilon); false keeps its diagonal only",
+         .default_value = Value{true}});
   s.add({.key = "turbulence.initial_velocity_scale", .type = ValueType::real, .dim = Dimension::velocity,
          .description = "Initial turbulence: r.m.s. velocity u' (k = 3/2 u'^2, isotropic stresses)",
          .default_value = Value{1e-3}, .min = 0.0, .min_exclusive = true});
@@ -103,6 +107,7 @@ TurbulenceModule::TurbulenceModule(const CaseParameters& p)
       bc_(FluidBoundaries::from_case(p)),
       wall_functions_(p.boolean("turbulence.wall_functions")),
       realizability_limiter_(p.boolean("turbulence.realizability_limiter")),
+      cross_diffusion_(p.boolean("turbulence.cross_diffusion")),
       u0_(p.real("turbulence.initial_velocity_scale")),
       l0_(p.real("turbulence.initial_length_scale")),
       max_viscosity_ratio_(p.real("turbulence.max_viscosity_ratio")),
@@ -117,7 +122,9 @@ std::string TurbulenceModule::description() const {
   std::ostringstream s;
   switch (model_) {
     case TurbulenceModel::k_epsilon: s << "standard k-epsilon"; break;
-    case TurbulenceModel::rsm: s << "Reynolds-stress model (LRR-IP + Gibson-Launder wall reflection, GGD diffusion)"; break;
+    case TurbulenceModel::rsm:
+      s << "Reynolds-stress model (LRR-IP + Gibson-Launder wall reflection, GGD diffusion" << (cross_diffusion_ ? "" : " without cross terms") << ")";
+      break;
     case TurbulenceModel::wale: s << "LES, WALE sub-grid viscosity (C_w " << C_.c_w << ")"; break;
     case TurbulenceModel::laminar: s << "laminar"; break;
   }
@@ -151,6 +158,8 @@ void TurbulenceModule::setup(State& state) {
   for (auto& a : gamma_) a = g.make_field(0.0);
   if (model_ == TurbulenceModel::rsm)
     for (auto& a : gamma_eps_) a = g.make_field(0.0);
+  if (model_ == TurbulenceModel::rsm && cross_diffusion_)
+    for (int p = 0; p < 3; ++p) cross_r_[static_cast<std::size_t>(p)] = cross_eps_[static_cast<std::size_t>(p)] = g.make_field(0.0);
   if (model_ == TurbulenceModel::rsm)
     for (auto& a : r_tmp_) a = g.make_field(0.0);
 
@@ -426,14 +435,30 @@ void TurbulenceModule::advance_rsm(State& state, double dt) {
       gamma_[static_cast<std::size_t>(d)][u] = nu_[u] + std::min(C_.c_s * t * rdd, max_viscosity_ratio_ * nu_[u]);
       ge[static_cast<std::size_t>(d)][u] = nu_[u] + std::min(C_.c_eps * t * rdd, max_viscosity_ratio_ * nu_[u]);
     }
+    if (cross_diffusion_)
+      for (int q = 0; q < 3; ++q) {
+        // R_xy, R_xz, R_yz, bounded like the diagonal
+        const double rdl = (*R[static_cast<std::size_t>(3 + q)])[u], cap = max_viscosity_ratio_ * nu_[u];
+        cross_r_[static_cast<std::size_t>(q)][u] = std::clamp(C_.c_s * t * rdl, -cap, cap);
+        cross_eps_[static_cast<std::size_t>(q)][u] = std::clamp(C_.c_eps * t * rdl, -cap, cap);
+      }
   });
   for (int d = 0; d < 3; ++d) {
     g.fill_ghosts(gamma_[static_cast<std::size_t>(d)]);
     g.fill_ghosts(ge[static_cast<std::size_t>(d)]);
+    if (cross_diffusion_) {
+      g.fill_ghosts(cross_r_[static_cast<std::size_t>(d)]);
+      g.fill_ghosts(cross_eps_[static_cast<std::size_t>(d)]);
+    }
   }
   in.gamma = {gamma_[0].data(), gamma_[1].data(), gamma_[2].data()};
   TransportInputs ine = in;
   ine.gamma = {ge[0].data(), ge[1].data(), ge[2].data()};
+  if (cross_diffusion_) {
+    in.gamma_cross = {cross_r_[0].data(), cross_r_[1].data(), cross_r_[2].data()};
+    ine.gamma_cross = {cross_eps_[0].data(), cross_eps_[1].data(), cross_eps_[2].data()};
+    in.cross_work = ine.cross_work = &cross_grad_;
+  }
   const double rate = std::max(stable_rate(in), stable_rate(ine));
   const int n = std::max(1, static_cast<int>(std::ceil(dt * rate / 0.9)));
   substeps_ = n;

@@ -52,12 +52,19 @@ struct TurbulenceConstants {
     const double ystar = std::max(ustar * yp / nu, y_star_min);
     return std::max(nu, kappa * ustar * yp / std::log(e_wall * ystar));
   }
-  /// Epsilon of a wall cell: C_mu^(3/4) k^(3/2) / (kappa y_eff), y_eff = max(y_p, 11.06 nu / u*).
+  /// Epsilon of a wall cell: the larger of the log layer's C_mu^(3/4) k^(3/2) / (kappa y_eff),
+  /// y_eff = max(y_p, 11.06 nu / u*), and the viscous sublayer's 2 nu k / y_p^2.
+  /// Why both: the scalable log-layer value alone falls as k^2 / nu once u* y_p / nu is
+  /// below 11 (k / epsilon = 11 kappa nu / (C_mu k), 300 s for k = 8e-6 m^2/s^2 in the
+  /// rotating tank), so weak turbulence in a wall cell never decays and any wall shear
+  /// amplifies it (the RSM's k grew from 1.5e-6 to 1e-5 there, and to 6 m^2/s^2 within
+  /// 0.06 s when the gas was made viscous); near a wall it is viscous dissipation,
+  /// epsilon -> 2 nu k / y^2, that kills it. The two meet at y* = (22.12 kappa / C_mu^(1/2))^(1/2) = 5.5.
   double wall_epsilon(double k, double nu, double yp) const {
     const double kk = std::max(k, 0.0);
     const double ustar = std::pow(c_mu, 0.25) * std::sqrt(kk);
     const double yeff = std::max(yp, y_star_min * nu / std::max(ustar, 1e-30));
-    return std::pow(c_mu, 0.75) * std::pow(kk, 1.5) / (kappa * yeff);
+    return std::max(std::pow(c_mu, 0.75) * std::pow(kk, 1.5) / (kappa * yeff), 2.0 * nu * kk / (yp * yp));
   }
 };
 
@@ -100,7 +107,7 @@ class TurbulenceModule : public Module {
   TurbulenceConstants C_;
   FluidProperties props_;
   FluidBoundaries bc_;
-  bool wall_functions_, realizability_limiter_;
+  bool wall_functions_, realizability_limiter_, cross_diffusion_;
   double u0_, l0_, max_viscosity_ratio_, warn_fraction_;
   WallLayout walls_;
   long fluid_cells_ = 0;
@@ -110,6 +117,8 @@ class TurbulenceModule : public Module {
   std::array<std::vector<double>, 6> r_tmp_;
   std::array<std::vector<double>, 3> gamma_;      // diffusivities along each face direction
   std::array<std::vector<double>, 3> gamma_eps_;  // RSM: epsilon's
+  std::array<std::vector<double>, 3> cross_r_, cross_eps_;  // RSM: Daly & Harlow's off-diagonal diffusivities (xy, xz, yz)
+  std::array<std::vector<double>, 3> cross_grad_;           // and the transport's work fields for them
   std::vector<double> production_;                // k-epsilon: P of the step
   LimiterCounts step_{}, totals_{};
   int substeps_ = 0;

@@ -25,21 +25,27 @@ WallLayout WallLayout::build(const Grid& g, const FluidBoundaries& bc, const std
         for (int d = 0; d < 3 && !any; ++d) any = is_open(d, c) || is_open(d, c + g.stride(d));
         w.fluid[static_cast<std::size_t>(c)] = any;
       }
+  // fn(ghost, image, d, beyond_high) for every ghost across a periodic side d whose
+  // image in the box is an interior cell
+  const auto for_each_periodic_ghost = [&](auto&& fn) {
+    for (int d = 0; d < 3; ++d) {
+      if (g.boundary(d) != BoundaryKind::periodic) continue;
+      for (int k = -g.ghost(); k < g.nz() + g.ghost(); ++k)
+        for (int j = -g.ghost(); j < g.ny() + g.ghost(); ++j)
+          for (int i = -g.ghost(); i < g.nx() + g.ghost(); ++i) {
+            int ijk[3] = {i, j, k};
+            if (ijk[d] >= 0 && ijk[d] < g.n(d)) continue;
+            int src[3] = {i, j, k};
+            src[d] = (ijk[d] % g.n(d) + g.n(d)) % g.n(d);
+            bool inside = true;
+            for (int e = 0; e < 3; ++e) inside = inside && src[e] >= 0 && src[e] < g.n(e);
+            if (inside)
+              fn(static_cast<std::size_t>(g.index(i, j, k)), static_cast<std::size_t>(g.index(src[0], src[1], src[2])), d, ijk[d] == g.n(d));
+          }
+    }
+  };
   // periodic ghosts mirror the fluid flag of the cells they wrap
-  for (int d = 0; d < 3; ++d) {
-    if (g.boundary(d) != BoundaryKind::periodic) continue;
-    for (int k = -g.ghost(); k < g.nz() + g.ghost(); ++k)
-      for (int j = -g.ghost(); j < g.ny() + g.ghost(); ++j)
-        for (int i = -g.ghost(); i < g.nx() + g.ghost(); ++i) {
-          int ijk[3] = {i, j, k};
-          if (ijk[d] >= 0 && ijk[d] < g.n(d)) continue;
-          int src[3] = {i, j, k};
-          src[d] = (ijk[d] % g.n(d) + g.n(d)) % g.n(d);
-          bool inside = true;
-          for (int e = 0; e < 3; ++e) inside = inside && src[e] >= 0 && src[e] < g.n(e);
-          if (inside) w.fluid[static_cast<std::size_t>(g.index(i, j, k))] = w.fluid[static_cast<std::size_t>(g.index(src[0], src[1], src[2]))];
-        }
-  }
+  for_each_periodic_ghost([&](std::size_t to, std::size_t from, int, bool) { w.fluid[to] = w.fluid[from]; });
 
   for (int k = 0; k < g.nz(); ++k)
     for (int j = 0; j < g.ny(); ++j)
@@ -69,6 +75,13 @@ WallLayout WallLayout::build(const Grid& g, const FluidBoundaries& bc, const std
         }
         if (w.walls[static_cast<std::size_t>(c)]) ++w.wall_cells;
       }
+  // and their faces pass as those of the cells they wrap (the cross diffusion of
+  // cell_transport reads a tangential derivative in the cell across a periodic side);
+  // the low face along d of the cell just beyond the high side is the box's own high face
+  for_each_periodic_ghost([&](std::size_t to, std::size_t from, int d, bool beyond_high) {
+    for (int e = 0; e < 3; ++e)
+      if (!(e == d && beyond_high)) w.passable[static_cast<std::size_t>(e)][to] = w.passable[static_cast<std::size_t>(e)][from];
+  });
 
   // The edges: the face between cell q - e_dir and cell q passes when both cells are in
   // the box (or wrap to it) and `passable` says so; on a side of the box it passes when
