@@ -30,6 +30,16 @@ std::string RotatingImpeller::description() const {
   return s.str();
 }
 
+const char* RotatingImpeller::forced_face_name(int d) {
+  static const char* names[3] = {"impeller_face_x", "impeller_face_y", "impeller_face_z"};
+  return names[d];
+}
+
+const char* RotatingImpeller::blade_velocity_name(int c) {
+  static const char* names[2] = {"impeller_velocity_x", "impeller_velocity_y"};
+  return names[c];
+}
+
 double RotatingImpeller::angle(double t) const { return std::fmod(omega_ * t, 2.0 * kPi); }
 
 Vec3 RotatingImpeller::to_frame(const Vec3& x, double theta) const {
@@ -66,6 +76,10 @@ void RotatingImpeller::setup(State& state) {
   shaft_radius_ = 0.5 * parts_.impeller.shaft_diameter;
   shaft_from_ = bb.zmax() - g.h();
   shaft_to_ = has_shaft_ ? vessel_top_z(parts_.vessel) : z_hi_;
+  const FieldLocation face_at[3] = {FieldLocation::face_x, FieldLocation::face_y, FieldLocation::face_z};
+  // checkpointed: a restart's first step must see the blades where the last step left them
+  for (int d = 0; d < 3; ++d) state.fields.add(g, forced_face_name(d), face_at[d], true);
+  for (int c = 0; c < 2; ++c) state.fields.add(g, blade_velocity_name(c), FieldLocation::cell, true);
   state.velocity_forcing.push_back([this](State& s, double dt) { force(s, dt); });
   // for in-situ visualisation: the impeller (and shaft) turned to the angle at that time
   std::vector<const Mesh*> meshes{&parts_.impeller_mesh};
@@ -113,6 +127,8 @@ void RotatingImpeller::force(State& state, double dt) {
   }
   for (int c = 0; c < 2; ++c) {  // omega x r has no z component
     auto& u = state.fields.get(c == 0 ? "u_x" : "u_y");
+    double* mark = state.fields.get(forced_face_name(c)).data();
+    double* blade = state.fields.get(blade_velocity_name(c)).data();
     const long sc = g.stride(c);
     Index3 hi = top;
     for (int d = 0; d < 3; ++d)
@@ -122,14 +138,17 @@ void RotatingImpeller::force(State& state, double dt) {
       for (int j = lo[1]; j < hi[1]; ++j)
         for (int i = lo[0]; i < hi[0]; ++i) {
           Vec3 x = g.cell_centre(i, j, k);
+          const long f = g.index(i, j, k);
+          if (i < g.nx() && j < g.ny() && k < g.nz())
+            blade[f] = c == 0 ? -omega_ * (x[1] - axis_[1]) : omega_ * (x[0] - axis_[0]);  // at the cell centre
           x[c] -= half;  // the face centre
           const double rx = x[0] - axis_[0], ry = x[1] - axis_[1];
           const double r = std::hypot(rx, ry);
           const bool in_shaft = has_shaft_ && r <= shaft_radius_ + half && x[2] >= shaft_from_ && x[2] <= shaft_to_;
           bool solid = in_shaft;
           if (!solid && r <= reach_ && x[2] >= z_lo_ && x[2] <= z_hi_) solid = frame_distance(to_frame(x, theta)) < half;
+          mark[f] = solid ? 1.0 : 0.0;
           if (!solid) continue;
-          const long f = g.index(i, j, k);
           const double us = c == 0 ? -omega_ * ry : omega_ * rx;  // (omega z) x r
           const double rho = 0.5 * ((rho_g_ + (rho_l_ - rho_g_) * alpha[f - sc]) + (rho_g_ + (rho_l_ - rho_g_) * alpha[f]));
           const double fc = rho * (us - u[f]) / dt;  // force per volume on the fluid
@@ -140,6 +159,7 @@ void RotatingImpeller::force(State& state, double dt) {
   }
   // w = 0 on the impeller's z-faces (omega x r is horizontal)
   auto& w = state.fields.get("u_z");
+  double* mark_z = state.fields.get(forced_face_name(2)).data();
   const int kz = std::min(top[2], g.nz() + 1), jy = std::min(top[1], g.ny()), ix = std::min(top[0], g.nx());
 #pragma omp parallel for collapse(2)
   for (int k = lo[2]; k < kz; ++k)
@@ -148,8 +168,10 @@ void RotatingImpeller::force(State& state, double dt) {
         Vec3 x = g.cell_centre(i, j, k);
         x[2] -= half;
         const double r = std::hypot(x[0] - axis_[0], x[1] - axis_[1]);
+        const long f = g.index(i, j, k);
+        mark_z[f] = 0.0;
         if (r > reach_ || x[2] < z_lo_ || x[2] > z_hi_) continue;
-        if (frame_distance(to_frame(x, theta)) < half) w[g.index(i, j, k)] = 0.0;
+        if (frame_distance(to_frame(x, theta)) < half) w[f] = 0.0, mark_z[f] = 1.0;
       }
   torque_ = torque;
   forced_faces_ = forced;

@@ -7,7 +7,8 @@
 // solid-body velocity omega x r by direct forcing of the predictor (Fadlun, Verzicco,
 // Orlandi & Mohd-Yusof 2000, J. Comput. Phys. 161, 35); the forcing's moment about the
 // axis is the torque that drives the impeller, and the power number
-// Np = 2 pi N M / (rho N^3 D^5) follows.
+// Np = 2 pi N M / (rho N^3 D^5) follows. The forced faces and omega x r are published
+// each step; the turbulence's wall functions treat the cells beside them as wall cells.
 #include "geometry/tank_builder.hpp"
 #include "solver/module.hpp"
 
@@ -28,8 +29,13 @@ class RotatingImpeller : public Module {
   double frame_distance(const Vec3& x) const;
   /// The impeller frame position of a fixed point at rotation angle theta.
   Vec3 to_frame(const Vec3& x, double theta) const;
-  /// Impose the solid-body velocity at the impeller's faces (registered as forcing).
+  /// Impose the solid-body velocity at the impeller's faces (registered as forcing), and
+  /// publish where: face fields forced_face_name(d) (1 on a forced face, else 0) and the
+  /// cell fields blade_velocity_name(c), omega x r at the cell centres of the forcing
+  /// region, for the turbulence's wall functions.
   void force(State& state, double dt);
+  static const char* forced_face_name(int d);
+  static const char* blade_velocity_name(int c);
   double angle(double t) const;
 
  private:

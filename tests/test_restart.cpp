@@ -5,6 +5,8 @@
 #include <cstring>
 
 #include "common/error.hpp"
+#include "geometry/rotating_impeller.hpp"
+#include "geometry/tank_geometry_module.hpp"
 #include "io/hdf5_file.hpp"
 #include "support.hpp"
 
@@ -58,6 +60,36 @@ TEST(Restart, ContinuesBitForBit) {
   // the time series continues where it stopped: same rows, same times and steps
   const std::string ta = test::read_file(a + "/timeseries.csv"), tb = test::read_file(b + "/timeseries.csv");
   EXPECT_EQ(std::count(ta.begin(), ta.end(), '\n'), std::count(tb.begin(), tb.end(), '\n'));
+}
+
+TEST(Restart, ATurningImpellerWithTurbulenceContinuesBitForBit) {
+  // the paper's flat unbaffled tank at 10 mm, RSM and k-epsilon with wall functions on
+  // the turning blades (their wall cells come from the impeller's forced faces each
+  // step); the eddy viscosity the next step's wall functions use, and what the fluid
+  // reads of the model, come from the checkpoint, not recomputed from it
+  const std::string src = std::string(DEMVOF_SOURCE_DIR) + "/cases/stirred-tank/flat-unbaffled.toml";
+  for (const std::string model : {"rsm", "k_epsilon"}) {
+    const auto go = [&](const std::string& dir, int steps, const std::string& restart) {
+      const CaseParameters p = load_case_file(case_schema(), src,
+                                              {"domain.cells=[20,20,26]", "time.max_steps=" + std::to_string(steps),
+                                               "output.progress_interval=1000", "turbulence.model=\"" + model + "\""});
+      auto sim = make_simulation(p, dir);
+      sim->add_module(std::make_unique<geometry::TankGeometry>(p));
+      sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));
+      sim->start(restart);
+      const RunResult r = sim->run();
+      ASSERT_EQ(r.status, RunStatus::completed) << r.message;
+    };
+    const std::string a = test::scratch_dir("restart-tank-a-" + model), b = test::scratch_dir("restart-tank-b-" + model);
+    go(a, 16, "");
+    go(b, 8, "");
+    go(b, 8, b + "/checkpoint.h5");
+    for (const char* name : {"/fields/u_x", "/fields/u_z", "/fields/alpha", "/fields/pressure", "/fields/turbulent_dissipation", "/fields/turbulent_viscosity"}) {
+      const auto fa = field(a + "/checkpoint.h5", name), fb = field(b + "/checkpoint.h5", name);
+      ASSERT_EQ(fa.size(), fb.size()) << name;
+      EXPECT_EQ(0, std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(double))) << model << ": " << name << " differs after restart";
+    }
+  }
 }
 
 TEST(Restart, RefusesACheckpointOfAnotherGrid) {

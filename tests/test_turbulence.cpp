@@ -370,8 +370,9 @@ TEST(TurbulenceRotation, WallFunctionsSeeNoSlipWhereTheLiquidTurnsWithItsVessel)
   const double k0 = k[static_cast<std::size_t>(g.index(g.nx() / 2, g.ny() / 2, g.nz() / 2))];
   for (int n = 0; n < 200; ++n) turb->advance(s, 1e-3);
   // no production anywhere: no cell's k rises above the uniform start (diffusion cannot
-  // raise a maximum). Measured: 0.9993 k0; with the wall's omega x distance taken for
-  // slip (the defect this guards against) the wall cells' k rose to 1.33 k0.
+  // raise a maximum). Measured: 0.966 k0 (0.9993 before the wall cells' sublayer epsilon);
+  // with the wall's omega x distance taken for slip (the defect this guards against) the
+  // wall cells' k rose to 1.33 k0.
   double k_max = 0.0;
   for (int kk = 0; kk < g.nz(); ++kk)
     for (int j = 0; j < g.ny(); ++j)
@@ -384,6 +385,76 @@ TEST(TurbulenceRotation, WallFunctionsSeeNoSlipWhereTheLiquidTurnsWithItsVessel)
       }
   std::printf("k max / k0 after 0.2 s of rigid rotation with the vessel: %.6f\n", k_max / k0);
   EXPECT_LE(k_max, k0 * (1.0 + 1e-9));
+}
+
+// The rotating impeller's blades are walls that move: the cells beside its forced faces
+// are wall cells each step (epsilon the wall function's), and their slip is taken against
+// the blade's omega x r. Flat unbaffled tank, k-epsilon, 10 mm cells, 20 steps of 1 ms
+// of the turbulence alone on a frozen velocity.
+double blade_cells_k_ratio(bool liquid_turns_with_the_impeller, double& epsilon_error, long& blade_cells) {
+  const CaseParameters p = load_case_file(case_schema(), std::string(DEMVOF_SOURCE_DIR) + "/cases/stirred-tank/flat-unbaffled.toml",
+                                          {"turbulence.model=\"k_epsilon\"", "domain.cells=[20,20,26]", "output.progress_interval=1000"});
+  auto sim = make_simulation(p, test::scratch_dir("blade-walls"));
+  sim->add_module(std::make_unique<geometry::TankGeometry>(p));
+  sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));
+  sim->start();
+  State& s = sim->state();
+  const Grid& g = s.grid;
+  const double omega = 400.0 * 2.0 * 3.14159265358979323846 / 60.0;  // anticlockwise
+  for (int d = 0; d < 2; ++d) {
+    auto& u = s.fields.get(face_velocity_name(d));
+    for (int k = -2; k < g.nz() + 2; ++k)
+      for (int j = -2; j < g.ny() + 2; ++j)
+        for (int i = -2; i < g.nx() + 2; ++i) {
+          Vec3 x = g.cell_centre(i, j, k);
+          x[d] -= 0.5 * g.h();
+          u[static_cast<std::size_t>(g.index(i, j, k))] = liquid_turns_with_the_impeller ? (d == 0 ? -omega * x[1] : omega * x[0]) : 0.0;
+        }
+  }
+  TurbulenceModule* turb = nullptr;
+  for (const auto& m : sim->modules())
+    if (auto* t = dynamic_cast<TurbulenceModule*>(m.get())) turb = t;
+  const double dt = 1e-3;
+  for (auto& f : s.velocity_forcing) f(s, dt);  // the blades' faces and their velocity
+  turb->prepare(s);
+  const auto& k = s.fields.get("turbulent_kinetic_energy");
+  const auto& e = s.fields.get("turbulent_dissipation");
+  const double k0 = k[static_cast<std::size_t>(g.index(g.nx() / 2, g.ny() / 2, g.nz() - 2))];
+  for (int n = 0; n < 20; ++n) turb->advance(s, dt);
+  double k_max = 0.0;
+  epsilon_error = 0.0;
+  blade_cells = 0;
+  const TurbulenceConstants C;
+  for (int kk = 0; kk < g.nz(); ++kk)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const long c = g.index(i, j, kk);
+        bool beside = false;
+        for (int d = 0; d < 3; ++d)
+          for (int hi = 0; hi < 2; ++hi)
+            beside = beside || s.fields.get(geometry::RotatingImpeller::forced_face_name(d))[static_cast<std::size_t>(c + hi * g.stride(d))] > 0.5;
+        if (!beside || !turb->walls().fluid[static_cast<std::size_t>(c)]) continue;
+        ++blade_cells;
+        k_max = std::max(k_max, k[static_cast<std::size_t>(c)]);
+        if (s.fields.get("alpha")[static_cast<std::size_t>(c)] < 1.0) continue;  // the shaft in the air: another nu
+        const double ew = C.wall_epsilon(k[static_cast<std::size_t>(c)], 1e-3 / 1000.0, 0.5 * g.h());
+        epsilon_error = std::max(epsilon_error, std::abs(e[static_cast<std::size_t>(c)] / ew - 1.0));
+      }
+  std::printf("%s: %ld cells beside the blades, their k max / k0 %.4f, epsilon against the wall function's %.2e\n",
+              liquid_turns_with_the_impeller ? "liquid turning with the impeller" : "liquid at rest", blade_cells, k_max / k0, epsilon_error);
+  return k_max / k0;
+}
+
+TEST(TurbulenceRotation, ImpellerBladesAreWallsThatMoveWithIt) {
+  double eps_error = 0.0;
+  long cells = 0;
+  // the liquid at rest: the turning blades shear it, and their wall cells make turbulence
+  EXPECT_GT(blade_cells_k_ratio(false, eps_error, cells), 2.0);
+  EXPECT_GT(cells, 50);
+  EXPECT_LT(eps_error, 1e-12);  // every one of them a wall cell
+  // turning with them (the vessel's own wall sees slip, far away): no production beside them
+  EXPECT_LE(blade_cells_k_ratio(true, eps_error, cells), 1.0 + 1e-9);
+  EXPECT_LT(eps_error, 1e-12);
 }
 
 TEST(TurbulenceRotation, NoModelProducesTurbulenceInSolidBodyRotation) {

@@ -17,6 +17,9 @@ constexpr const char* kNut = "turbulent_viscosity";
 constexpr double kKFloor = 1e-14;    // m^2/s^2: "no turbulence"
 constexpr double kEpsFloor = 1e-14;  // m^2/s^3
 // (i, j) of the six stress components xx yy zz xy xz yz
+// published by geometry/rotating_impeller.cpp
+constexpr const char* kImpellerFace[3] = {"impeller_face_x", "impeller_face_y", "impeller_face_z"};
+constexpr const char* kImpellerVelocity[2] = {"impeller_velocity_x", "impeller_velocity_y"};
 constexpr int kI[6] = {0, 1, 2, 0, 0, 1}, kJ[6] = {0, 1, 2, 1, 2, 2};
 inline int sym(int i, int j) {
   static constexpr int m[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
@@ -134,6 +137,7 @@ std::string TurbulenceModule::description() const {
     s << ", upwind transport, implicit destruction";
   }
   s << "; " << walls_.wall_cells << " wall cells";
+  if (impeller_) s << ", and those of the turning impeller each step";
   return s.str();
 }
 
@@ -146,10 +150,13 @@ void TurbulenceModule::setup(State& state) {
   if (model_ == TurbulenceModel::rsm)
     for (int c = 0; c < 6; ++c) state.fields.add(g, stress_name(c), FieldLocation::cell, true);
   if (transported) state.fields.add(g, kEps, FieldLocation::cell, true);
-  state.fields.add(g, kNut, FieldLocation::cell, false);
+  // checkpointed with what the fluid reads of the RSM, and nu_t with the module's arrays:
+  // a restart continues from them instead of recomputing them from the restored state
+  // (the step that wrote them took its wall gradients from the step's start)
+  state.fields.add(g, kNut, FieldLocation::cell, true);
   if (model_ == TurbulenceModel::rsm)
     for (int i = 0; i < 3; ++i)
-      for (int j = i; j < 3; ++j) state.fields.add(g, TwoPhaseFlow::turbulent_stress_name(i, j), FieldLocation::cell, false);
+      for (int j = i; j < 3; ++j) state.fields.add(g, TwoPhaseFlow::turbulent_stress_name(i, j), FieldLocation::cell, true);
   if (model_ == TurbulenceModel::rsm)
     for (int a = 0; a < 3; ++a) state.fields.add(g, TwoPhaseFlow::turbulent_stress_edge_name(a), FieldLocation::cell, false);
   rho_ = nu_ = nut_ = k_tmp_ = eps_tmp_ = g.make_field(0.0);
@@ -215,16 +222,28 @@ void TurbulenceModule::prepare(State& state) {
       const auto& in = walls_.edge_in_fluid[static_cast<std::size_t>(a)];
       for (std::size_t m = 0; m < e.size(); ++m) e[m] = in[m];
     }
+  fixed_walls_ = walls_.walls;
+  impeller_ = state.fields.has(kImpellerFace[0]) && wall_functions_ && model_ != TurbulenceModel::wale;
+  impeller_walls_.assign(walls_.walls.size(), 0);
+  if (impeller_) mark_impeller_walls(state);
   fluid_cells_ = 0;
   for (int k = 0; k < g.nz(); ++k)
     for (int j = 0; j < g.ny(); ++j)
       for (int i = 0; i < g.nx(); ++i) fluid_cells_ += walls_.fluid[static_cast<std::size_t>(g.index(i, j, k))];
-  // the eddy viscosity of the current state (new run or restart), for the first step
+  if (restored_) return;  // nu_t, turbulent_viscosity and the RSM's stress came with the checkpoint
+  // the eddy viscosity of the initial state, for the first step
   mixture(state);
   velocity_gradient(state);
   if (wall_functions_ && model_ != TurbulenceModel::wale) wall_gradients(state);
   update_viscosity(state);
   publish(state);
+}
+
+CheckpointArrays TurbulenceModule::checkpoint_arrays() const { return {{"eddy_viscosity", nut_}}; }
+
+void TurbulenceModule::restore_arrays(const CheckpointArrays& arrays) {
+  for (const auto& [name, values] : arrays)
+    if (name == "eddy_viscosity" && values.size() == nut_.size()) nut_ = values, restored_ = true;
 }
 
 void TurbulenceModule::mixture(const State& state) {
@@ -263,6 +282,34 @@ void TurbulenceModule::velocity_gradient(const State& state) {
   });
 }
 
+void TurbulenceModule::mark_impeller_walls(const State& state) {
+  // A fluid cell with a forced face is a wall cell on that side: the blade is a thin wall
+  // moving with omega x r (as a thin baffle, the fluid's operator keeps its own viscosity
+  // there; the wall function sets the production and epsilon of the cell).
+  const Grid& g = state.grid;
+  const double* forced[3] = {state.fields.get(kImpellerFace[0]).data(), state.fields.get(kImpellerFace[1]).data(),
+                             state.fields.get(kImpellerFace[2]).data()};
+  long count = 0;
+#pragma omp parallel for collapse(2) reduction(+ : count)
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const long c = g.index(i, j, k);
+        const std::size_t u = static_cast<std::size_t>(c);
+        std::uint8_t bits = 0;
+        if (walls_.fluid[u])
+          for (int d = 0; d < 3; ++d)
+            for (int hi = 0; hi < 2; ++hi) {
+              const std::uint8_t bit = static_cast<std::uint8_t>(1u << (2 * d + hi));
+              if (!(fixed_walls_[u] & bit) && forced[d][c + hi * g.stride(d)] > 0.5) bits |= bit;
+            }
+        impeller_walls_[u] = bits;
+        walls_.walls[u] = fixed_walls_[u] | bits;
+        count += bits != 0;
+      }
+  impeller_wall_cells_ = count;
+}
+
 void TurbulenceModule::wall_gradients(const State& state) {
   // In a wall cell the velocity gradient normal to the wall is the one whose stress
   // (nu + nu_t) dU/dn is the wall-function shear: dU/dn = (mu_w / rho) U_t / (y_p (nu + nu_t)).
@@ -275,6 +322,8 @@ void TurbulenceModule::wall_gradients(const State& state) {
   const double* R[3] = {nullptr, nullptr, nullptr};
   if (rsm)
     for (int c = 0; c < 3; ++c) R[c] = state.fields.get(stress_name(c)).data();
+  const double* blade_u[2] = {impeller_ ? state.fields.get(kImpellerVelocity[0]).data() : nullptr,
+                              impeller_ ? state.fields.get(kImpellerVelocity[1]).data() : nullptr};
   for_cells(g, [&](long c) {
     const std::uint8_t w = walls_.walls[static_cast<std::size_t>(c)];
     if (!w) return;
@@ -296,7 +345,13 @@ void TurbulenceModule::wall_gradients(const State& state) {
         // relative to the wall: the solid beyond moves with its faces' velocity (zero, or
         // omega x r for a turning vessel); a thin baffle stands still
         const bool box = walls_.is_box_wall(c, d, hi);
-        if (!box && !walls_.fluid[static_cast<std::size_t>(beyond)]) ui -= 0.5 * (u[i][beyond] + u[i][beyond + si]);
+        // an impeller's blade moves with omega x r, held on the forced face itself (y_p away)
+        const bool blade = (impeller_walls_[static_cast<std::size_t>(c)] >> (2 * d + (hi ? 1 : 0))) & 1u;
+        if (blade) {
+          if (i < 2) ui -= 0.5 * (blade_u[i][c] + blade_u[i][beyond]);
+        } else if (!box && !walls_.fluid[static_cast<std::size_t>(beyond)]) {
+          ui -= 0.5 * (u[i][beyond] + u[i][beyond + si]);
+        }
         // The shear the fluid's operator applies on the wall edge is mu_edge (du_i/dx_d +
         // du_d/dx_i): it vanishes where the liquid turns rigidly with a turning wall, though
         // u_i differs across the edge by omega times the distance. The wall function acts
@@ -304,7 +359,7 @@ void TurbulenceModule::wall_gradients(const State& state) {
         // cell to where the wall's velocity is held, y_p for a box side, 2 y_p for a solid
         // cell), and the wall-normal derivative is what leaves du_d/dx_i over.
         const double g_di = g0[3 * d + i];
-        const double slip = ui + n_d * (box ? yp : 2.0 * yp) * g_di;
+        const double slip = ui + n_d * (box || blade ? yp : 2.0 * yp) * g_di;
         grad_[static_cast<std::size_t>(3 * i + d)][static_cast<std::size_t>(c)] = n_d * slope * slip - g_di;
       }
     }
@@ -320,6 +375,7 @@ void TurbulenceModule::advance(State& state, double dt) {
     publish(state);
     return;
   }
+  if (impeller_) mark_impeller_walls(state);
   if (wall_functions_) wall_gradients(state);
   if (model_ == TurbulenceModel::k_epsilon) advance_k_epsilon(state, dt);
   else advance_rsm(state, dt);
@@ -396,7 +452,7 @@ void TurbulenceModule::advance_k_epsilon(State& state, double dt) {
           double k1 = (k_tmp_[u] + h * P) / (1.0 + h * rate_ke);
           double e1 = (eps_tmp_[u] + h * C_.c_eps1 * rate_ke * P) / (1.0 + h * C_.c_eps2 * rate_ke);
           if (wall_functions_ && walls_.walls[u]) {
-            // wall cell: epsilon of the log layer at the scalable y*
+            // wall cell: epsilon of the log layer at the scalable y*, or of the viscous sublayer
             e1 = C_.wall_epsilon(k1, nu_[u], yp);
           }
           if (!(k1 >= kKFloor)) k1 = kKFloor, ++floors;
@@ -733,6 +789,7 @@ void TurbulenceModule::diagnostics(const State& state, Diagnostics& out) const {
         if (rsm) kmax = std::max(kmax, 0.5 * (R[0][c] + R[1][c] + R[2][c]));
       }
   out.emplace_back("eddy_viscosity_ratio_max", nut_ratio);
+  if (impeller_) out.emplace_back("impeller_wall_cells", static_cast<double>(impeller_wall_cells_));
   if (model_ == TurbulenceModel::wale) return;
   out.emplace_back("turbulent_kinetic_energy_max", kmax);
   out.emplace_back("turbulence_substeps", substeps_);

@@ -80,6 +80,8 @@ class TurbulenceModule : public Module {
   void prepare(State& state) override;
   void advance(State& state, double dt) override;
   void diagnostics(const State& state, Diagnostics& out) const override;
+  CheckpointArrays checkpoint_arrays() const override;
+  void restore_arrays(const CheckpointArrays& arrays) override;
   bool accepts_change(const std::string& key) const override { return FluidProperties::owns(key); }
   void apply_change(const std::string& key, double value) override { props_.apply(key, value); }
 
@@ -111,6 +113,14 @@ class TurbulenceModule : public Module {
   double u0_, l0_, max_viscosity_ratio_, warn_fraction_;
   WallLayout walls_;
   long fluid_cells_ = 0;
+  // A rotating immersed impeller (its module publishes impeller_face_x|y|z and
+  // impeller_velocity_x|y): the cells beside its forced faces are wall cells, found anew
+  // each step, their walls' bits on top of the fixed ones.
+  bool impeller_ = false;
+  bool restored_ = false;  // started from a checkpoint: prepare() keeps what it brought
+  std::vector<std::uint8_t> fixed_walls_, impeller_walls_;
+  long impeller_wall_cells_ = 0;
+  void mark_impeller_walls(const State& state);
   // work arrays (padded)
   std::vector<double> rho_, nu_, nut_, k_tmp_, eps_tmp_;
   std::array<std::vector<double>, 9> grad_;  // du_i/dx_j at cell centres, index 3 i + j
