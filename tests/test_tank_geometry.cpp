@@ -185,8 +185,8 @@ INSTANTIATE_TEST_SUITE_P(PaperAgitators, TankCase,
 
 TEST(TankGeometry, WaterAtRestInABaffledTankStaysAtRest) {
   // 10 mm cells: the 2 mm baffles and blades are a fifth of a cell and still close faces.
-  // Laminar: this is the immersed walls' hydrostatic balance. (With the case's RSM the
-  // water moves at 4e-5 m/s after 0.2 s, driven by the decaying stresses of its start,
+  // Laminar: this is the immersed walls' hydrostatic balance. (With the RSM the water
+  // moves at 4e-5 m/s after 0.2 s, driven by the decaying stresses of its start,
   // u' = 1 mm/s: the turbulence model at work, not the walls.)
   const CaseParameters p = tank_case("flat-baffled", {"domain.cells=[20,20,26]", "time.end=0.2", "output.interval=0.2", "geometry.speed=0",
                                                       "turbulence.model=\"laminar\""});
