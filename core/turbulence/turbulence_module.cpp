@@ -92,8 +92,8 @@ void TurbulenceModule::register_keys(Schema& s) {
          .default_value = Value{0.01}, .min = 0.0, .min_exclusive = true});
   s.add({.key = "turbulence.max_viscosity_ratio", .type = ValueType::real,
          .description = "Bound on nu_t / nu: epsilon is kept at least C_mu k^2 / (ratio nu), and each time it acts "
-                        "is counted",
-         .default_value = Value{1e5}, .min = 1.0});
+                        "is counted (the fluid's viscous step is explicit: one air cell at 1e5 nu set it to 1e-6 s)",
+         .default_value = Value{1e3}, .min = 1.0});
   s.add({.key = "turbulence.limiter_warning", .type = ValueType::real,
          .description = "Share of the fluid cells above which a limiter acting in 10 steps running prints a warning",
          .default_value = Value{0.01}, .min = 0.0, .max = 1.0});
