@@ -30,16 +30,6 @@ std::string RotatingImpeller::description() const {
   return s.str();
 }
 
-const char* RotatingImpeller::forced_face_name(int d) {
-  static const char* names[3] = {"impeller_face_x", "impeller_face_y", "impeller_face_z"};
-  return names[d];
-}
-
-const char* RotatingImpeller::blade_velocity_name(int c) {
-  static const char* names[2] = {"impeller_velocity_x", "impeller_velocity_y"};
-  return names[c];
-}
-
 double RotatingImpeller::angle(double t) const { return std::fmod(omega_ * t, 2.0 * kPi); }
 
 Vec3 RotatingImpeller::to_frame(const Vec3& x, double theta) const {
@@ -78,8 +68,8 @@ void RotatingImpeller::setup(State& state) {
   shaft_to_ = has_shaft_ ? vessel_top_z(parts_.vessel) : z_hi_;
   const FieldLocation face_at[3] = {FieldLocation::face_x, FieldLocation::face_y, FieldLocation::face_z};
   // checkpointed: a restart's first step must see the blades where the last step left them
-  for (int d = 0; d < 3; ++d) state.fields.add(g, forced_face_name(d), face_at[d], true);
-  for (int c = 0; c < 2; ++c) state.fields.add(g, blade_velocity_name(c), FieldLocation::cell, true);
+  for (int d = 0; d < 3; ++d) state.fields.add(g, impeller_face_name(d), face_at[d], true);
+  for (int c = 0; c < 2; ++c) state.fields.add(g, impeller_velocity_name(c), FieldLocation::cell, true);
   state.velocity_forcing.push_back([this](State& s, double dt) { force(s, dt); });
   // for in-situ visualisation: the impeller (and shaft) turned to the angle at that time
   std::vector<const Mesh*> meshes{&parts_.impeller_mesh};
@@ -127,8 +117,8 @@ void RotatingImpeller::force(State& state, double dt) {
   }
   for (int c = 0; c < 2; ++c) {  // omega x r has no z component
     auto& u = state.fields.get(c == 0 ? "u_x" : "u_y");
-    double* mark = state.fields.get(forced_face_name(c)).data();
-    double* blade = state.fields.get(blade_velocity_name(c)).data();
+    double* mark = state.fields.get(impeller_face_name(c)).data();
+    double* blade = state.fields.get(impeller_velocity_name(c)).data();
     const long sc = g.stride(c);
     Index3 hi = top;
     for (int d = 0; d < 3; ++d)
@@ -159,7 +149,7 @@ void RotatingImpeller::force(State& state, double dt) {
   }
   // w = 0 on the impeller's z-faces (omega x r is horizontal)
   auto& w = state.fields.get("u_z");
-  double* mark_z = state.fields.get(forced_face_name(2)).data();
+  double* mark_z = state.fields.get(impeller_face_name(2)).data();
   const int kz = std::min(top[2], g.nz() + 1), jy = std::min(top[1], g.ny()), ix = std::min(top[0], g.nx());
 #pragma omp parallel for collapse(2)
   for (int k = lo[2]; k < kz; ++k)

@@ -30,12 +30,9 @@ class RotatingImpeller : public Module {
   /// The impeller frame position of a fixed point at rotation angle theta.
   Vec3 to_frame(const Vec3& x, double theta) const;
   /// Impose the solid-body velocity at the impeller's faces (registered as forcing), and
-  /// publish where: face fields forced_face_name(d) (1 on a forced face, else 0) and the
-  /// cell fields blade_velocity_name(c), omega x r at the cell centres of the forcing
-  /// region, for the turbulence's wall functions.
+  /// publish where: impeller_face_name(d) and impeller_velocity_name(c) (solver/state.hpp),
+  /// for the turbulence's wall functions.
   void force(State& state, double dt);
-  static const char* forced_face_name(int d);
-  static const char* blade_velocity_name(int c);
   double angle(double t) const;
 
  private:

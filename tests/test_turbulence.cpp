@@ -432,7 +432,7 @@ double blade_cells_k_ratio(bool liquid_turns_with_the_impeller, double& epsilon_
         bool beside = false;
         for (int d = 0; d < 3; ++d)
           for (int hi = 0; hi < 2; ++hi)
-            beside = beside || s.fields.get(geometry::RotatingImpeller::forced_face_name(d))[static_cast<std::size_t>(c + hi * g.stride(d))] > 0.5;
+            beside = beside || s.fields.get(impeller_face_name(d))[static_cast<std::size_t>(c + hi * g.stride(d))] > 0.5;
         if (!beside || !turb->walls().fluid[static_cast<std::size_t>(c)]) continue;
         ++blade_cells;
         k_max = std::max(k_max, k[static_cast<std::size_t>(c)]);

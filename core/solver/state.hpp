@@ -19,6 +19,18 @@ inline const char* face_velocity_name(int d) {
   return names[d];
 }
 
+/// Registry names a turning immersed impeller (geometry/rotating_impeller.cpp) publishes
+/// each step for the turbulence's wall functions: 1 on the faces it forces, else 0 ...
+inline const char* impeller_face_name(int d) {
+  static const char* names[3] = {"impeller_face_x", "impeller_face_y", "impeller_face_z"};
+  return names[d];
+}
+/// ... and its velocity omega x r at the cell centres of its forcing region (x, y).
+inline const char* impeller_velocity_name(int c) {
+  static const char* names[2] = {"impeller_velocity_x", "impeller_velocity_y"};
+  return names[c];
+}
+
 struct FieldEntry {
   std::string name;
   FieldLocation location = FieldLocation::cell;

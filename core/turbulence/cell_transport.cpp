@@ -32,9 +32,10 @@ inline double cell_rate(const TransportInputs& in, long c, const double* phi, do
       if constexpr (WithValues) flux += w * (phi[c + sd] - phi[c]);
     }
   }
-  if (in.gamma_cross[0]) {
+  if (!WithValues && in.gamma_cross[0]) {
     // the cross terms add no weight to the cell itself, but their neighbour weights
     // (|Gamma_dl| / (4 h^2) on each of 8 values per pair) count towards the step bound
+    // (the update ignores the rate, so only stable_rate pays for it)
     for (int d = 0; d < 3; ++d)
       for (int l = 0; l < 3; ++l)
         if (l != d) rate += 2.0 * std::abs(in.gamma_cross[static_cast<std::size_t>(cross_index(d, l))][c]) * ih2;

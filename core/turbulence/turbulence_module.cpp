@@ -17,9 +17,6 @@ constexpr const char* kNut = "turbulent_viscosity";
 constexpr double kKFloor = 1e-14;    // m^2/s^2: "no turbulence"
 constexpr double kEpsFloor = 1e-14;  // m^2/s^3
 // (i, j) of the six stress components xx yy zz xy xz yz
-// published by geometry/rotating_impeller.cpp
-constexpr const char* kImpellerFace[3] = {"impeller_face_x", "impeller_face_y", "impeller_face_z"};
-constexpr const char* kImpellerVelocity[2] = {"impeller_velocity_x", "impeller_velocity_y"};
 constexpr int kI[6] = {0, 1, 2, 0, 0, 1}, kJ[6] = {0, 1, 2, 1, 2, 2};
 inline int sym(int i, int j) {
   static constexpr int m[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
@@ -223,16 +220,16 @@ void TurbulenceModule::prepare(State& state) {
       for (std::size_t m = 0; m < e.size(); ++m) e[m] = in[m];
     }
   fixed_walls_ = walls_.walls;
-  impeller_ = state.fields.has(kImpellerFace[0]) && wall_functions_ && model_ != TurbulenceModel::wale;
+  impeller_ = state.fields.has(impeller_face_name(0)) && wall_functions_ && model_ != TurbulenceModel::wale;
   impeller_walls_.assign(walls_.walls.size(), 0);
   if (impeller_) mark_impeller_walls(state);
   fluid_cells_ = 0;
   for (int k = 0; k < g.nz(); ++k)
     for (int j = 0; j < g.ny(); ++j)
       for (int i = 0; i < g.nx(); ++i) fluid_cells_ += walls_.fluid[static_cast<std::size_t>(g.index(i, j, k))];
+  mixture(state);  // the diagnostics read nu before the first step
   if (restored_) return;  // nu_t, turbulent_viscosity and the RSM's stress came with the checkpoint
   // the eddy viscosity of the initial state, for the first step
-  mixture(state);
   velocity_gradient(state);
   if (wall_functions_ && model_ != TurbulenceModel::wale) wall_gradients(state);
   update_viscosity(state);
@@ -287,8 +284,8 @@ void TurbulenceModule::mark_impeller_walls(const State& state) {
   // moving with omega x r (as a thin baffle, the fluid's operator keeps its own viscosity
   // there; the wall function sets the production and epsilon of the cell).
   const Grid& g = state.grid;
-  const double* forced[3] = {state.fields.get(kImpellerFace[0]).data(), state.fields.get(kImpellerFace[1]).data(),
-                             state.fields.get(kImpellerFace[2]).data()};
+  const double* forced[3] = {state.fields.get(impeller_face_name(0)).data(), state.fields.get(impeller_face_name(1)).data(),
+                             state.fields.get(impeller_face_name(2)).data()};
   long count = 0;
 #pragma omp parallel for collapse(2) reduction(+ : count)
   for (int k = 0; k < g.nz(); ++k)
@@ -322,8 +319,8 @@ void TurbulenceModule::wall_gradients(const State& state) {
   const double* R[3] = {nullptr, nullptr, nullptr};
   if (rsm)
     for (int c = 0; c < 3; ++c) R[c] = state.fields.get(stress_name(c)).data();
-  const double* blade_u[2] = {impeller_ ? state.fields.get(kImpellerVelocity[0]).data() : nullptr,
-                              impeller_ ? state.fields.get(kImpellerVelocity[1]).data() : nullptr};
+  const double* blade_u[2] = {impeller_ ? state.fields.get(impeller_velocity_name(0)).data() : nullptr,
+                              impeller_ ? state.fields.get(impeller_velocity_name(1)).data() : nullptr};
   for_cells(g, [&](long c) {
     const std::uint8_t w = walls_.walls[static_cast<std::size_t>(c)];
     if (!w) return;
