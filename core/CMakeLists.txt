@@ -49,6 +49,7 @@ add_library(demvof_core STATIC
   dem/particles.cpp
   dem/contact_parameters.cpp
   dem/neighbor_list.cpp
+  dem/distance_field.cpp
   dem/dem_engine.cpp
   dem/insertion.cpp
   dem/dem_module.cpp

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "common/timer.hpp"
+#include "geometry/particle_walls.hpp"
 #include "geometry/surface_view.hpp"
 #include "fluid/fluid_boundary.hpp"
 #include "fluid/two_phase_flow.hpp"
@@ -20,6 +21,9 @@ std::string TankGeometry::description() const {
   std::ostringstream s;
   s << describe(parts_);
   if (vessel_omega_ != 0.0) s << "; the vessel turns at " << vessel_omega_ * 60.0 / (2.0 * 3.14159265358979323846) << " rpm (moving walls)";
+  if (particle_walls_ > 0)
+    s << "; " << particle_walls_ << " particle walls (distance fields at " << params_.real_or("walls.distance_spacing", 0.25 * params_.real("particles.diameter")) * 1e3
+      << " mm, " << static_cast<double>(particle_wall_bytes_) / 1048576.0 << " MiB, built in " << particle_wall_seconds_ << " s)";
   return s.str();
 }
 
@@ -37,6 +41,7 @@ void TankGeometry::setup(State& state) {
   // finds its walls from them); they are not checkpointed, so every run sets them
   apply_open_fractions(state);
   if (vessel_omega_ != 0.0) register_turning_vessel(state);
+  if (params_.string("particles.model") == "dem") add_particle_walls(state);
   // the share of each cell open to the fluid (exact volumes), for output and pipelines
   state.outputs.push_back({"open_fraction", 1, [this, &state](std::vector<double>& out) {
     const Grid& g = state.grid;
@@ -53,6 +58,23 @@ void TankGeometry::setup(State& state) {
     auto impeller = std::make_shared<SurfaceView>(surface_view({&parts_.impeller_mesh, &parts_.shaft_mesh}));
     state.surfaces.push_back({"impeller", [impeller](double) { return *impeller; }});
   }
+}
+
+void TankGeometry::add_particle_walls(State& state) {
+  const auto t0 = Clock::now();
+  const double d = params_.real("particles.diameter");
+  ParticleWallOptions o;
+  o.spacing = params_.real_or("walls.distance_spacing", 0.25 * d);
+  o.band = std::max(d, 4.0 * o.spacing);  // a particle's reach (its radius) and the interpolation's
+  const double n = params_.real("geometry.speed");
+  o.impeller_omega = params_.string("geometry.rotation") == "anticlockwise" ? n : -n;
+  o.vessel_omega = vessel_omega_;
+  auto walls = tank_particle_walls(parts_, o);
+  particle_walls_ = walls.size();
+  for (const auto& w : walls)
+    if (w.field) particle_wall_bytes_ += w.field->memory_bytes();
+  state.particle_walls.insert(state.particle_walls.end(), walls.begin(), walls.end());
+  particle_wall_seconds_ = seconds_since(t0);
 }
 
 void TankGeometry::classify(const Grid& g) {

@@ -452,4 +452,87 @@ std::vector<double> signed_distance(const Mesh& solid, const Grid& g, double ban
   return phi;
 }
 
+dem::DistanceField particle_distance_field(const Mesh& mesh, double spacing, double band, bool outside) {
+  if (!(spacing > 0.0) || !(band > spacing))
+    bad_input("particle_distance_field: the band must exceed the spacing, and both be positive");
+  require_closed_outward(mesh, outside ? "vessel" : "solid");
+  PreparedMesh prepared(mesh);
+  prepared.prepare_distance_queries();
+  const auto bb = prepared.tree().bbox();
+  // the lattice covers the mesh and the band around it
+  const double pad = band + 2.0 * spacing;
+  const Vec3 lo = Vec3(bb.xmin(), bb.ymin(), bb.zmin()) - Vec3::Constant(pad);
+  const Vec3 hi = Vec3(bb.xmax(), bb.ymax(), bb.zmax()) + Vec3::Constant(pad);
+  Index3 n{};
+  for (int d = 0; d < 3; ++d) n[d] = static_cast<int>(std::ceil((hi[d] - lo[d]) / spacing)) + 1;
+  dem::DistanceField field(lo, spacing, n, band);
+  constexpr int B = dem::DistanceField::B;
+  // Store the blocks that a triangle's box, grown by the band and a lattice cell, touches:
+  // every sample within the band of the surface, and every trilinear cell that can
+  // interpolate below the band, lies in one.
+  const double grow = band + std::sqrt(3.0) * spacing;
+  for (const auto& t : prepared.triangles()) {
+    const auto box = t.bbox();
+    Index3 b0{}, b1{};
+    for (int d = 0; d < 3; ++d) {
+      const int i0 = std::max(0, static_cast<int>(std::floor((box.min(d) - grow - lo[d]) / spacing)));
+      const int i1 = std::min(n[d] - 1, static_cast<int>(std::ceil((box.max(d) + grow - lo[d]) / spacing)));
+      b0[d] = i0 / B;
+      b1[d] = i1 / B;
+    }
+    for (int k = b0[2]; k <= b1[2]; ++k)
+      for (int j = b0[1]; j <= b1[1]; ++j)
+        for (int i = b0[0]; i <= b1[0]; ++i) field.allocate(i, j, k);
+  }
+  // Per block column, one vertical line per sample column gives the sign (the winding
+  // rule of the fractions); the distance is CGAL's closest point, clamped to the band.
+  const Index3 nb = field.blocks();
+  const double zlo = lo[2] - spacing, zhi = hi[2] + spacing;
+  bool closed = true;
+#pragma omp parallel reduction(&& : closed)
+  {
+    std::vector<Crossing> crossings;
+    std::vector<Interval> intervals;
+#pragma omp for schedule(dynamic, 1)
+    for (long column = 0; column < long(nb[0]) * nb[1]; ++column) {
+      const int bi = static_cast<int>(column % nb[0]), bj = static_cast<int>(column / nb[0]);
+      // the far blocks' side, from one line through the column's middle
+      {
+        const Vec3 c = field.position(std::min(n[0] - 1, bi * B + B / 2), std::min(n[1] - 1, bj * B + B / 2), 0);
+        closed = solid_intervals(prepared.tree(), Line{2, Point2(c.x(), c.y())}, outside, zlo, zhi, crossings,
+                                 intervals) && closed;
+        for (int bk = 0; bk < nb[2]; ++bk) {
+          if (field.allocated(bi, bj, bk)) continue;
+          const double z = field.position(0, 0, std::min(n[2] - 1, bk * B + B / 2)).z();
+          for (const auto& iv : intervals)
+            if (iv.lo <= z && z <= iv.hi) field.set_far_inside(bi, bj, bk);
+        }
+      }
+      bool any = false;
+      for (int bk = 0; bk < nb[2] && !any; ++bk) any = field.allocated(bi, bj, bk);
+      if (!any) continue;
+      for (int j = bj * B; j < std::min(n[1], (bj + 1) * B); ++j)
+        for (int i = bi * B; i < std::min(n[0], (bi + 1) * B); ++i) {
+          const Vec3 c = field.position(i, j, 0);
+          closed = solid_intervals(prepared.tree(), Line{2, Point2(c.x(), c.y())}, outside, zlo, zhi, crossings,
+                                   intervals) && closed;
+          std::size_t next = 0;  // samples rise with k, intervals are sorted
+          for (int bk = 0; bk < nb[2]; ++bk) {
+            if (!field.allocated(bi, bj, bk)) continue;
+            for (int k = bk * B; k < std::min(n[2], (bk + 1) * B); ++k) {
+              const Vec3 p = field.position(i, j, k);
+              while (next < intervals.size() && intervals[next].hi < p.z()) ++next;
+              const bool inside = next < intervals.size() && intervals[next].lo <= p.z();
+              // exact inside (a buried centre is pushed out along the gradient), clamped outside
+              const double dist = std::sqrt(prepared.tree().squared_distance(Point(p.x(), p.y(), p.z())));
+              field.set(i, j, k, inside ? -dist : std::min(band, dist));
+            }
+          }
+        }
+    }
+  }
+  if (!closed) throw NumericalError("particle_distance_field: a line's winding number did not return to 0");
+  return field;
+}
+
 }  // namespace demvof::geometry

@@ -17,6 +17,7 @@
 #include <limits>
 #include <vector>
 
+#include "dem/distance_field.hpp"
 #include "geometry/mesh_types.hpp"
 #include "grid/grid.hpp"
 
@@ -73,5 +74,12 @@ void accumulate(VoxelFractions& into, const VoxelFractions& part);
 /// Pass std::numeric_limits<double>::infinity() for the exact distance everywhere (slow
 /// far from the surface: a query deep inside a round body visits most triangles).
 std::vector<double> signed_distance(const Mesh& solid, const Grid& g, double band_cells);
+
+/// The signed distance for particle-wall contacts (dem::DistanceField): positive on the
+/// particles' side, exact (CGAL closest point) within `band` of the surface and in the
+/// solid near it, on a lattice
+/// of `spacing`, stored only in the blocks near the surface. `outside`: the mesh bounds
+/// the particles' space (a vessel), so its outside is the solid.
+dem::DistanceField particle_distance_field(const Mesh& mesh, double spacing, double band, bool outside = false);
 
 }  // namespace demvof::geometry

@@ -23,6 +23,7 @@ add_executable(demvof_tests
   test_coupling.cpp
   test_tank_geometry.cpp
   test_turbulence.cpp
+  test_particle_walls.cpp
 )
 target_link_libraries(demvof_tests PRIVATE demvof_core demvof_geometry GTest::gtest_main demvof_warnings)
 target_compile_definitions(demvof_tests PRIVATE

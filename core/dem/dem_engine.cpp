@@ -46,8 +46,16 @@ std::size_t Engine::add(const Vec3& x, double radius, double id, double band, co
 }
 
 void Engine::add_wall(const Wall& w) {
-  if (walls_.size() >= 8) throw std::invalid_argument("at most 8 DEM walls (one contact bit each)");
+  if (walls_.size() >= kMaxWalls) throw std::invalid_argument("at most 16 DEM walls (one contact bit each)");
+  if (w.kind == Wall::Kind::distance_field && !w.field) throw std::invalid_argument("a distance-field wall needs its field");
   walls_.push_back(w);
+  walls_.back().set_time(time_);
+}
+
+bool Engine::clear_of_walls(const Vec3& x, double r) const {
+  for (const auto& w : walls_)
+    if (wall_clearance(w, x) < r) return false;
+  return true;
 }
 
 double Engine::rayleigh_time() const {
@@ -84,7 +92,7 @@ void Engine::rebuild() {
     wall_history_.swap(wh);
     wall_mask_.resize(n, 0);  // spheres added since the last force evaluation touch no wall yet
     {
-      std::vector<std::uint8_t> wm(n);
+      std::vector<std::uint16_t> wm(n);
       for (std::size_t q = 0; q < n; ++q) wm[q] = wall_mask_[perm[q]];
       wall_mask_.swap(wm);
     }
@@ -94,10 +102,16 @@ void Engine::rebuild() {
   list_.build(p_, skin_, previous);
 }
 
+void Engine::set_time(double t) {
+  time_ = t;
+  for (auto& w : walls_) w.set_time(t);
+}
+
 void Engine::compute_forces(double dt) {
   const long n = static_cast<long>(p_.size());
   const std::size_t nw = walls_.size();
   if (wall_mask_.size() != p_.size()) wall_mask_.resize(p_.size(), 0);
+  for (auto& w : walls_) w.set_time(time_);  // turning walls stand where they are at this time
   long contacts = 0, wall_contacts = 0;
   double max_overlap = 0.0;
   // Each contact is evaluated once (half list). A thread owns a contiguous chunk of
@@ -110,8 +124,12 @@ void Engine::compute_forces(double dt) {
   {
     const int nthreads = omp_get_num_threads(), tid = omp_get_thread_num();
 #pragma omp single
-    spills_.assign(static_cast<std::size_t>(nthreads), {});
+    {
+      spills_.assign(static_cast<std::size_t>(nthreads), {});
+      thread_loads_.assign(static_cast<std::size_t>(nthreads) * nw, WallLoad{});
+    }
     auto& spill = spills_[static_cast<std::size_t>(tid)];
+    WallLoad* loads = thread_loads_.data() + static_cast<std::size_t>(tid) * nw;
     // this thread's chunk, as the static schedule of the loops below assigns it
     const long chunk = (n + nthreads - 1) / nthreads;
     const auto lo = static_cast<std::size_t>(std::min(n, chunk * tid));
@@ -185,11 +203,16 @@ void Engine::compute_forces(double dt) {
         const ContactResult c = hertz_mindlin(pw_, g, h, dt);
         f += c.force;
         t += c.torque_tangential + c.torque_rolling;
+        // the reaction on the wall, and its moment about the wall's point (a turning
+        // wall's axis): the particles' load on an impeller
+        const Vec3 arm = xi - wc.gap * wc.normal - walls_[w].point;
+        loads[w].force -= c.force;
+        loads[w].torque -= arm.cross(c.force) + c.torque_rolling;
         nc += 1;
         ++wall_contacts;
         max_overlap = std::max(max_overlap, g.overlap / (2.0 * ri));
       }
-      wall_mask_[i] = static_cast<std::uint8_t>(mask);
+      wall_mask_[i] = static_cast<std::uint16_t>(mask);
       for (int q = 0; q < 3; ++q) p_.f[3 * i + q] += f[q], p_.t[3 * i + q] += t[q];
       p_.contacts[i] += nc;
     }
@@ -201,6 +224,11 @@ void Engine::compute_forces(double dt) {
           for (int q = 0; q < 3; ++q) p_.f[3 * e.slot + q] += e.force[q], p_.t[3 * e.slot + q] += e.torque[q];
           p_.contacts[e.slot] += 1;
         }
+  }
+  wall_loads_.assign(nw, WallLoad{});
+  for (std::size_t k = 0; k < thread_loads_.size(); ++k) {  // in thread order: reproducible sums
+    wall_loads_[k % nw].force += thread_loads_[k].force;
+    wall_loads_[k % nw].torque += thread_loads_[k].torque;
   }
   stats_.contacts = contacts;
   stats_.wall_contacts = wall_contacts;
@@ -255,6 +283,7 @@ void Engine::step(double dt) {
   // Velocity Verlet: half kick and drift, forces at the new positions, half kick.
   kick<true>(0.5 * dt, dt);
   if (list_.needs_rebuild(p_)) rebuild();  // also after particles were added
+  time_ += dt;
   compute_forces(dt);
   kick<false>(0.5 * dt, dt);
 }
@@ -342,7 +371,7 @@ void Engine::deserialize(const std::vector<double>& d) {
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t w = 0; w < nw; ++w)
       for (int q = 0; q < kHistory; ++q)
-        if (wall_history_[kHistory * (nw * i + w) + q] != 0.0) wall_mask_[i] |= static_cast<std::uint8_t>(1u << w);
+        if (wall_history_[kHistory * (nw * i + w) + q] != 0.0) wall_mask_[i] |= static_cast<std::uint16_t>(1u << w);
   prepared_ = true;
 }
 

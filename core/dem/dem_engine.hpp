@@ -25,6 +25,12 @@ struct EngineSettings {
   int reorder_every = 20;      ///< neighbour rebuilds between reorderings by cell
 };
 
+/// The particles' contact load on a wall: force, and moment about the wall's point.
+struct WallLoad {
+  Vec3 force = Vec3::Zero();
+  Vec3 torque = Vec3::Zero();
+};
+
 struct StepStats {
   long contacts = 0;        ///< particle-particle contacts (each counted once)
   long wall_contacts = 0;
@@ -40,6 +46,16 @@ class Engine {
   std::size_t add(const Vec3& x, double radius, double id, double band, const Vec3& v = Vec3::Zero());
   void add_wall(const Wall& w);
   std::vector<Wall>& walls() { return walls_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  static constexpr std::size_t kMaxWalls = 16;
+  /// Whether a sphere of radius r at x touches no wall and lies in none (insertion).
+  bool clear_of_walls(const Vec3& x, double r) const;
+  /// The time the walls stand at (turning walls: angle omega t). step() advances it; a
+  /// module sets it from the simulation's clock before each step (restarts included).
+  void set_time(double t);
+  double time() const { return time_; }
+  /// Per wall, the particles' load at the last force evaluation.
+  const std::vector<WallLoad>& wall_loads() const { return wall_loads_; }
   /// Build the neighbour list and the initial forces (needed once before step()).
   void prepare(double dt);
   /// One velocity-Verlet step. With fluid coupling on, each half-kick also applies the
@@ -92,7 +108,9 @@ class Engine {
     Vec3 force, torque;
   };
   std::vector<std::vector<Spill>> spills_;  // per thread: reactions on other threads' slots
-  std::vector<std::uint8_t> wall_mask_;     // per particle: walls in contact at the last step
+  std::vector<std::uint16_t> wall_mask_;    // per particle: walls in contact at the last step
+  std::vector<WallLoad> thread_loads_, wall_loads_;  // per thread and wall; per wall
+  double time_ = 0.0;
   StepStats stats_;
   double skin_ = 0.0;
   long rebuilds_since_reorder_ = 0;

@@ -1,6 +1,7 @@
 #include "dem/dem_module.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <cstdint>
 #include <sstream>
@@ -73,6 +74,10 @@ void DemModule::register_keys(Schema& s) {
          .description = "Particle-wall friction (default: particles.friction)", .min = 0.0});
   s.add({.key = "walls.rolling_friction", .type = ValueType::real,
          .description = "Particle-wall rolling friction (default: particles.rolling_friction)", .min = 0.0});
+  s.add({.key = "walls.distance_spacing", .type = ValueType::real, .dim = Dimension::length,
+         .description = "Lattice spacing of the distance fields that make the geometry's baffles, impeller, shaft "
+                        "and STL vessel particle walls (default: a quarter of the diameter)",
+         .min = 0.0, .min_exclusive = true});
   s.add({.key = "walls.cylinder", .type = ValueType::boolean,
          .description = "A vertical cylinder wall (the vessel) holds the particles inside",
          .default_value = Value{false}});
@@ -176,16 +181,32 @@ DemModule::DemModule(const CaseParameters& p)
   s.reorder_every = static_cast<int>(p.integer("particles.reorder_every"));
   engine_ = std::make_unique<dem::Engine>(s);
 
+}
+
+void DemModule::add_walls() {
+  if (walls_added_) return;
+  walls_added_ = true;
+  if (state_ && !state_->particle_walls.empty()) {
+    // the geometry's vessel holds the particles: its walls, not the domain's box faces
+    if (params_.boolean("walls.cylinder"))
+      params_.fail("walls.cylinder", "the geometry's vessel already holds the particles; remove walls.cylinder");
+    for (const auto& w : state_->particle_walls) engine_->add_wall(w);
+    return;
+  }
   // Walls: each `wall` face of the domain box, and the vessel cylinder if asked for.
+  const CaseParameters& p = params_;
   const Vec3 o = p.vec3("domain.origin"), L = p.vec3("domain.size");
   const char* axis_key[3] = {"boundary.x", "boundary.y", "boundary.z"};
   for (int a = 0; a < 3; ++a) {
     if (p.string(axis_key[a]) != "wall") continue;
+    static const char* low[3] = {"x_low", "y_low", "z_low"}, *high[3] = {"x_high", "y_high", "z_high"};
     dem::Wall lo, hi;
     lo.point = o;
     lo.normal = Vec3::Unit(a);
+    lo.name = low[a];
     hi.point = o + L;
     hi.normal = -Vec3::Unit(a);
+    hi.name = high[a];
     engine_->add_wall(lo);
     engine_->add_wall(hi);
   }
@@ -195,6 +216,7 @@ DemModule::DemModule(const CaseParameters& p)
     c.point = p.has("walls.cylinder_center") ? p.vec3("walls.cylinder_center") : Vec3(o + 0.5 * L);
     c.radius = p.real("walls.cylinder_radius");
     c.omega = p.real("walls.cylinder_omega");
+    c.name = "cylinder";
     const double bottom = p.real_or("walls.cylinder_bottom", o[2]);
     if (p.string("walls.head") == "elliptical") {
       // the head takes over below the join, the cylinder above it; both turn together
@@ -202,12 +224,14 @@ DemModule::DemModule(const CaseParameters& p)
       h.kind = dem::Wall::Kind::elliptical_head;
       h.head_height = p.real("walls.head_height");
       h.point[2] = bottom + h.head_height;
+      h.name = "head";
       c.z_min = h.point[2];
       engine_->add_wall(h);
     } else if (bottom > o[2]) {
       dem::Wall floor;
       floor.point = Vec3(0, 0, bottom);
       floor.normal = Vec3::UnitZ();
+      floor.name = "floor";
       engine_->add_wall(floor);
     }
     engine_->add_wall(c);
@@ -220,7 +244,9 @@ std::string DemModule::description() const {
   d << engine_->particles().size() << " spheres, Hertz-Mindlin, e " << s.particle_particle.restitution << ", mu_s "
     << s.particle_particle.friction << ", mu_r " << s.particle_particle.rolling_friction << " ("
     << (s.rolling_model == dem::RollingModel::cdt ? "cdt" : s.rolling_model == dem::RollingModel::epsd ? "epsd" : "none")
-    << "), " << engine_->walls().size() << " walls, dt " << dt_fraction_ << " x Rayleigh time ";
+    << "), walls";
+  for (const auto& w : engine_->walls()) d << " " << w.name << (w.omega != 0.0 ? " (turning)" : "");
+  d << ", dt " << dt_fraction_ << " x Rayleigh time ";
   const double tr = engine_->particles().size() > 0
                         ? engine_->rayleigh_time()
                         : dem::rayleigh_time(0.5 * params_.real("particles.diameter"), s.particle);
@@ -229,6 +255,7 @@ std::string DemModule::description() const {
 }
 
 void DemModule::setup(State& state) {
+  state_ = &state;
   state.particles = [this]() {
     const auto& p = engine_->particles();
     ParticleView v;
@@ -246,7 +273,9 @@ void DemModule::setup(State& state) {
   };
 }
 
-void DemModule::initialize(State& /*state*/) {
+void DemModule::initialize(State& state) {
+  add_walls();
+  engine_->set_time(state.time);
   const CaseParameters& p = params_;
   const double d = p.real("particles.diameter");
   const Vec3 o = p.vec3("domain.origin"), L = p.vec3("domain.size");
@@ -270,11 +299,20 @@ void DemModule::initialize(State& /*state*/) {
     spec.count = p.has("insertion.count") ? p.integer("insertion.count")
                                           : static_cast<long>(p.real("insertion.volume_fraction") * span.prod() / vp);
     spec.seed = static_cast<std::uint64_t>(p.integer("insertion.seed"));
+    spec.accept = [this, r = spec.radius](const Vec3& c) { return engine_->clear_of_walls(c, r); };
     x = dem::random_fill_positions(spec);
     if (static_cast<long>(x.size()) < spec.count)
       p.fail(p.has("insertion.count") ? "insertion.count" : "insertion.volume_fraction",
              "only " + std::to_string(x.size()) + " of " + std::to_string(spec.count) +
                  " spheres fit into the region without overlap; lower the count or enlarge the region");
+  }
+  if (p.string("insertion.mode") == "lattice") {
+    // a lattice through the geometry's solids (shaft, blades) leaves those spheres out
+    const std::size_t planned = x.size();
+    std::erase_if(x, [&](const Vec3& c) { return !engine_->clear_of_walls(c, 0.5 * d); });
+    if (x.size() < planned)
+      std::fprintf(stderr, "demvof: note: %zu of %zu lattice spheres touch or lie in a wall and are left out\n",
+                   planned - x.size(), planned);
   }
   const auto band = dem::height_bands(x);
   for (std::size_t i = 0; i < x.size(); ++i) engine_->add(x[i], 0.5 * d, static_cast<double>(i), band[i]);
@@ -339,7 +377,7 @@ void DemModule::rain(double t_end) {
     for (std::uint64_t attempt = 0; attempt < 50 && !placed; ++attempt) {
       const Vec3 c(lo[0] + (hi[0] - lo[0]) * hash_uniform(seed, id, 2 * attempt),
                    lo[1] + (hi[1] - lo[1]) * hash_uniform(seed, id, 2 * attempt + 1), z);
-      bool free = true;
+      bool free = engine_->clear_of_walls(c, r);
       for (const auto& q : near)
         if ((q - c).squaredNorm() < d * d) {
           free = false;
@@ -358,6 +396,7 @@ void DemModule::rain(double t_end) {
 
 void DemModule::advance(State& state, double dt) {
   if (raining_) rain(state.time + dt);
+  engine_->set_time(state.time);  // turning walls follow the simulation's clock
   engine_->step(dt);
   // Failure is detected, not hidden: a non-finite position or velocity stops the run.
   const auto& p = engine_->particles();
@@ -395,11 +434,18 @@ void DemModule::diagnostics(const State&, Diagnostics& out) const {
   out.emplace_back("wall_contacts", static_cast<double>(st.wall_contacts));
   out.emplace_back("max_overlap", st.max_overlap);
   out.emplace_back("neighbor_builds", static_cast<double>(engine_->neighbor_builds()));
+  // the particles' moment on each turning wall about its axis (on the impeller: the
+  // torque the particles add to the drive)
+  const auto& walls = engine_->walls();
+  const auto& loads = engine_->wall_loads();
+  for (std::size_t w = 0; w < walls.size() && w < loads.size(); ++w)
+    if (walls[w].omega != 0.0) out.emplace_back(std::string("particle_torque_") + walls[w].name, loads[w].torque[2]);
 }
 
 CheckpointArrays DemModule::checkpoint_arrays() const { return {{"engine", engine_->serialize()}}; }
 
 void DemModule::restore_arrays(const CheckpointArrays& arrays) {
+  add_walls();  // before the engine's wall histories are read
   for (const auto& [k, v] : arrays)
     if (k == "engine") {
       engine_->deserialize(v);

@@ -32,6 +32,12 @@ class DemModule : public Module {
   dem::Engine& engine() { return *engine_; }
 
  private:
+  /// The walls: the geometry's (vessel, baffles, impeller) where it published any, else
+  /// the domain's `wall` faces and the optional vessel cylinder. Once, after every
+  /// module's set-up (a fresh start or a restart).
+  void add_walls();
+  State* state_ = nullptr;
+  bool walls_added_ = false;
   /// Add the rain spheres due by t_end.
   void rain(double t_end);
 

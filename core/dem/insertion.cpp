@@ -40,6 +40,7 @@ std::vector<Vec3> random_fill_positions(const RandomFillSpec& s, long max_attemp
     ++attempts;
     ++misses;
     const Vec3 p = s.lower + Vec3(u(rng) * span[0], u(rng) * span[1], u(rng) * span[2]);
+    if (s.accept && !s.accept(p)) continue;
     const auto k = key(p);
     bool free = true;
     for (std::int64_t dz = -1; dz <= 1 && free; ++dz)

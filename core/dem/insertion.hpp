@@ -3,6 +3,7 @@
 // non-overlapping fill of a box to a solid fraction. Each particle gets its id and its
 // initial height band (bottom, middle, top third of the set) for colouring.
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "common/vec3.hpp"
@@ -20,6 +21,8 @@ struct RandomFillSpec {
   long count = 0;
   double radius = 0.0;
   std::uint64_t seed = 1;
+  /// Where set, a centre it refuses is not used (a solid in the region: baffles, shaft).
+  std::function<bool(const Vec3&)> accept;
 };
 
 std::vector<Vec3> lattice_positions(const LatticeSpec& s);

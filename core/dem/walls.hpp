@@ -1,27 +1,42 @@
 #pragma once
-// Walls that particles touch: planes and the inside of a vertical cylinder (the vessel
-// wall), each possibly moving: a plane with a translation velocity, a cylinder turning
-// about its axis. The contact uses the wall's surface velocity at the contact point.
+// Walls that particles touch: planes, the inside of a vertical cylinder (the vessel
+// wall), an elliptical head, and surfaces of any shape given by a signed-distance field
+// (baffles, impeller, an STL vessel), each possibly moving: a plane with a translation
+// velocity, a cylinder or a distance field turning about a vertical axis. The contact
+// uses the wall's surface velocity at the contact point.
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "common/vec3.hpp"
+#include "dem/distance_field.hpp"
 
 namespace demvof::dem {
 
 struct Wall {
-  enum class Kind { plane, cylinder, elliptical_head } kind = Kind::plane;
-  /// plane: a point on it; cylinder: a point on the axis; elliptical head: the point of
-  /// the axis at the height where the head meets the cylinder
+  enum class Kind { plane, cylinder, elliptical_head, distance_field } kind = Kind::plane;
+  /// plane: a point on it; cylinder and distance field: a point on the (rotation) axis;
+  /// elliptical head: the point of the axis at the height where the head meets the cylinder
   Vec3 point = Vec3::Zero();
   Vec3 normal = Vec3::UnitZ(); ///< plane: unit normal into the particle side
   double radius = 0.0;         ///< cylinder or head radius (particles inside)
   double head_height = 0.0;    ///< elliptical head: depth E of the half-ellipsoid (E <= radius)
   double z_min = -1e300;       ///< cylinder: acts only above this height (where a head joins)
   Vec3 velocity = Vec3::Zero();  ///< plane translation velocity
-  double omega = 0.0;            ///< cylinder angular velocity about +z (rad/s)
+  double omega = 0.0;            ///< cylinder or distance field: angular velocity about +z (rad/s)
+  /// distance field: the surface at rotation angle 0 (positive outside the solid)
+  std::shared_ptr<const DistanceField> field;
+  /// distance field: cos and sin of the current rotation angle omega t (set_time)
+  double cos_angle = 1.0, sin_angle = 0.0;
   const char* name = "wall";
+
+  /// The rotation at time t (a turning distance field moves; other kinds only carry
+  /// their surface velocity).
+  void set_time(double t) {
+    cos_angle = std::cos(omega * t);
+    sin_angle = std::sin(omega * t);
+  }
 };
 
 struct WallContact {
@@ -52,6 +67,24 @@ inline void closest_on_ellipse(double a, double b, double r, double w, double& q
 
 /// Contact geometry of a sphere centred at x; false when the wall is farther than `reach`.
 inline bool wall_contact(const Wall& wl, const Vec3& x, double reach, WallContact& c) {
+  if (wl.kind == Wall::Kind::distance_field) {
+    // into the field's frame: the point turned back by the wall's angle
+    const double co = wl.cos_angle, si = wl.sin_angle;
+    const double dx = x[0] - wl.point[0], dy = x[1] - wl.point[1];
+    const Vec3 q(wl.point[0] + co * dx + si * dy, wl.point[1] - si * dx + co * dy, x[2]);
+    double dist;
+    Vec3 grad;
+    if (!wl.field->sample(q, dist, grad) || dist > reach) return false;
+    const double gn = grad.norm();
+    if (!(gn > 0.0)) return false;  // on a ridge of the distance (no direction): let it pass
+    grad /= gn;
+    c.gap = dist;
+    c.normal = Vec3(co * grad[0] - si * grad[1], si * grad[0] + co * grad[1], grad[2]);
+    // surface velocity omega z x (contact point - axis)
+    const double px = x[0] - dist * c.normal[0] - wl.point[0], py = x[1] - dist * c.normal[1] - wl.point[1];
+    c.velocity = wl.velocity + Vec3(-wl.omega * py, wl.omega * px, 0.0);
+    return true;
+  }
   if (wl.kind == Wall::Kind::elliptical_head) {
     const double dx = x[0] - wl.point[0], dy = x[1] - wl.point[1];
     const double r = std::sqrt(dx * dx + dy * dy), w = wl.point[2] - x[2];  // w: depth below the join
@@ -92,6 +125,18 @@ inline bool wall_contact(const Wall& wl, const Vec3& x, double reach, WallContac
   const double s = wl.radius / r;
   c.velocity = Vec3(-wl.omega * dy * s, wl.omega * dx * s, 0.0);
   return true;
+}
+
+/// Distance from x to the wall's surface on the particles' side (negative inside the
+/// solid); large where the wall is far. For placing particles: clear when >= radius.
+inline double wall_clearance(const Wall& wl, const Vec3& x) {
+  if (wl.kind == Wall::Kind::distance_field) {
+    const double co = wl.cos_angle, si = wl.sin_angle;
+    const double dx = x[0] - wl.point[0], dy = x[1] - wl.point[1];
+    return wl.field->clearance(Vec3(wl.point[0] + co * dx + si * dy, wl.point[1] - si * dx + co * dy, x[2]));
+  }
+  WallContact c;
+  return wall_contact(wl, x, 1e300, c) ? c.gap : 1e300;
 }
 
 }  // namespace demvof::dem

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/walls.hpp"
 #include "grid/grid.hpp"
 
 namespace demvof {
@@ -93,6 +94,9 @@ struct State {
   /// predictor face velocities through these, after the fluid's forces and before its
   /// projection (direct forcing, Fadlun et al. 2000): f(state, dt).
   std::vector<std::function<void(State&, double)>> velocity_forcing;
+  /// Walls for the particles from the geometry (vessel, baffles, impeller), added at set-up;
+  /// when present they hold the particles instead of the domain's box faces.
+  std::vector<dem::Wall> particle_walls;
   /// Set by the fluid-particle coupling; called by the flow module at the start of its
   /// step, after the DEM has moved the particles to t + dt: writes the porosity at t + dt
   /// into "porosity" (interior cells) and the particles' reaction force density into the
