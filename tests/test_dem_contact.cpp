@@ -36,15 +36,48 @@ Wall floor_wall() {
 
 double vz(const Engine& e, std::size_t i) { return e.particles().v[3 * i + 2]; }
 
-// Drop a sphere onto the floor at -v0; return rebound speed / impact speed.
-double wall_restitution(double e_in, double dt_fraction) {
+// Drop a sphere onto the floor at 1 m/s from `gap` above it (the contact then starts at
+// some phase of a step); return rebound speed / impact speed.
+double wall_restitution(double e_in, double dt_fraction, double gap = 1e-7) {
   Engine eng(settings(e_in, 0.0, 0.0));
   eng.add_wall(floor_wall());
-  eng.add(Vec3(0, 0, kR * 1.0001), kR, 0, 0, Vec3(0, 0, -1.0));
+  eng.add(Vec3(0, 0, kR + gap), kR, 0, 0, Vec3(0, 0, -1.0));
   const double dt = dt_fraction * eng.rayleigh_time();
   eng.prepare(dt);
-  for (int s = 0; s < 1000000 && !(vz(eng, 0) > 0 && eng.particles().x[2] > kR * 1.0001); ++s) eng.step(dt);
+  bool touched = false;
+  for (int s = 0; s < 1000000; ++s) {
+    eng.step(dt);
+    touched = touched || eng.stats().wall_contacts > 0;
+    if (touched && eng.stats().wall_contacts == 0) break;
+  }
   return vz(eng, 0) / 1.0;
+}
+
+// Two spheres approaching at 1 m/s from `gap` apart; their separation speed / 1 m/s.
+double pair_restitution(double e_in, double dt_fraction, double gap) {
+  Engine eng(settings(e_in, 0.3, 0.0));
+  eng.add(Vec3(-kR - 0.5 * gap, 0, 0), kR, 0, 0, Vec3(0.5, 0, 0));
+  eng.add(Vec3(kR + 0.5 * gap, 0, 0), kR, 1, 0, Vec3(-0.5, 0, 0));
+  const double dt = dt_fraction * eng.rayleigh_time();
+  eng.prepare(dt);
+  bool touched = false;
+  for (int s = 0; s < 100000; ++s) {
+    eng.step(dt);
+    touched = touched || eng.stats().contacts > 0;
+    if (touched && eng.stats().contacts == 0) break;
+  }
+  const auto& p = eng.particles();
+  const std::size_t a = p.id[0] == 0 ? 0 : 1, b = 1 - a;
+  return p.v[3 * b] - p.v[3 * a];  // > 0: separating
+}
+
+// The arrival phase: 12 starting gaps spread over one step of travel at 1 m/s.
+template <class F>
+void over_arrival_phases(double dt_fraction, F&& check) {
+  Engine probe(settings(0.5, 0.0, 0.0));
+  probe.add(Vec3::Zero(), kR, 0, 0);
+  const double dt = dt_fraction * probe.rayleigh_time();
+  for (int k = 0; k < 12; ++k) check(1e-9 + dt * 1.0 * k / 12.0);
 }
 }  // namespace
 
@@ -53,33 +86,27 @@ TEST(DemContact, DampingMapsToTheInputRestitution) {
   EXPECT_EQ(damping_for_restitution(1.0), 0.0);
 }
 
-TEST(DemContact, SphereOnWallRestitutionWithinTwoPercent) {
-  // at the default step (10 % of the Rayleigh time) and at half of it; a stiff wall
-  // (7e10 Pa) makes this the shortest contact of the suite (~21 steps at the default)
-  for (double frac : {Engine::kDefaultRayleighFraction, 0.5 * Engine::kDefaultRayleighFraction})
-    for (double e : {0.2, 0.5, 0.9}) {
-      const double measured = wall_restitution(e, frac);
-      EXPECT_NEAR(measured, e, 0.02 * e) << "e = " << e << ", dt = " << frac << " T_R";
-    }
+TEST(DemContact, SphereOnWallRestitutionWithinTwoPercentAtEveryArrivalPhase) {
+  // at the default step for each restitution (0.1 T_R, 0.05 T_R below e = 0.5) and at
+  // half of it; a stiff wall (7e10 Pa) makes this the shortest contact of the suite
+  for (double e : {0.2, 0.5, 0.9})
+    for (double frac : {Engine::default_rayleigh_fraction(e), 0.5 * Engine::default_rayleigh_fraction(e)})
+      over_arrival_phases(frac, [&](double gap) {
+        EXPECT_NEAR(wall_restitution(e, frac, gap), e, 0.02 * e) << "e = " << e << ", dt = " << frac << " T_R, gap " << gap;
+      });
+  // the reason for the smaller default below e = 0.5: at 0.1 T_R e = 0.2 comes out
+  // more than 2 % off at some phase (the dashpot switches on within a step)
+  double worst = 0.0;
+  over_arrival_phases(0.1, [&](double gap) { worst = std::max(worst, std::abs(wall_restitution(0.2, 0.1, gap) - 0.2) / 0.2); });
+  EXPECT_GT(worst, 0.02);
 }
 
-TEST(DemContact, TwoSpheresRestitutionWithinTwoPercent) {
+TEST(DemContact, TwoSpheresRestitutionWithinTwoPercentAtEveryArrivalPhase) {
   for (double e : {0.2, 0.5, 0.9}) {
-    Engine eng(settings(e, 0.3, 0.0));
-    eng.add(Vec3(-kR * 1.0001, 0, 0), kR, 0, 0, Vec3(0.5, 0, 0));
-    eng.add(Vec3(kR * 1.0001, 0, 0), kR, 1, 0, Vec3(-0.5, 0, 0));
-    const double dt = Engine::kDefaultRayleighFraction * eng.rayleigh_time();
-    eng.prepare(dt);
-    auto vrel = [&] {
-      const auto& p = eng.particles();
-      const std::size_t a = p.id[0] == 0 ? 0 : 1, b = 1 - a;
-      return p.v[3 * b] - p.v[3 * a];  // > 0: separating
-    };
-    for (int s = 0; s < 100000; ++s) {
-      eng.step(dt);
-      if (eng.stats().contacts == 0 && vrel() > 0) break;
-    }
-    EXPECT_NEAR(vrel() / 1.0, e, 0.02 * e) << "e = " << e;
+    const double frac = Engine::default_rayleigh_fraction(e);
+    over_arrival_phases(frac, [&](double gap) {
+      EXPECT_NEAR(pair_restitution(e, frac, gap), e, 0.02 * e) << "e = " << e << ", gap " << gap;
+    });
   }
 }
 
@@ -311,4 +338,97 @@ TEST(DemWalls, SphereRollsDownTheEllipticalHeadWithTheEnergyOfRolling) {
     vmax = std::max(vmax, std::hypot(eng.particles().v[0], eng.particles().v[2]));
   }
   EXPECT_NEAR(vmax, std::sqrt(10.0 / 7.0 * 9.81 * dh), 0.02 * std::sqrt(10.0 / 7.0 * 9.81 * dh));
+}
+
+namespace {
+// A box of side L periodic along the axes `on`.
+PeriodicBox periodic_box(double L, std::array<bool, 3> on) {
+  PeriodicBox b;
+  b.on = on;
+  b.length = {L, L, L};
+  return b;
+}
+}  // namespace
+
+TEST(DemPeriodic, TwoSpheresCollideThroughAPeriodicSide) {
+  // one sphere near each x side of a 1 cm period, approaching through the side: they
+  // rebound with the input restitution and keep the momentum, both still in the box
+  for (double e : {0.2, 0.5, 0.9}) {
+    EngineSettings s = settings(e, 0.3, 0.0);
+    s.periodic = periodic_box(0.01, {true, false, false});
+    Engine eng(s);
+    eng.add(Vec3(0.0099 - kR, 0.005, 0.005), kR, 0, 0, Vec3(0.5, 0, 0));
+    eng.add(Vec3(0.0001 + kR, 0.005, 0.005), kR, 1, 0, Vec3(-0.5, 0, 0));
+    const double dt = Engine::default_rayleigh_fraction(e) * eng.rayleigh_time();
+    eng.prepare(dt);
+    bool touched = false;
+    for (int n = 0; n < 20000; ++n) {
+      eng.step(dt);
+      touched = touched || eng.stats().contacts > 0;
+      if (touched && eng.stats().contacts == 0) break;
+    }
+    ASSERT_TRUE(touched) << "e = " << e;
+    const auto& p = eng.particles();
+    const std::size_t a = p.id[0] == 0 ? 0 : 1, b = 1 - a;
+    EXPECT_NEAR(p.v[3 * b] - p.v[3 * a], e * 1.0, 0.02 * e) << "e = " << e;
+    EXPECT_NEAR(p.v[0] + p.v[3], 0.0, 1e-12);
+    for (std::size_t i = 0; i < 2; ++i) {
+      EXPECT_GE(p.x[3 * i], 0.0);
+      EXPECT_LT(p.x[3 * i], 0.01);
+    }
+  }
+}
+
+TEST(DemPeriodic, ElasticGasInAFullyPeriodicBoxKeepsItsEnergyAndMomentum) {
+  // 300 spheres, e = 1, no friction, no walls: the total momentum is kept to round-off
+  // and the energy to the integrator's drift; contacts found by the list equal those of
+  // a brute-force search over nearest images.
+  EngineSettings s = settings(1.0, 0.0, 0.0, RollingModel::none);
+  const double L = 0.03;
+  s.periodic = periodic_box(L, {true, true, true});
+  Engine eng(s);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> x;
+  while (x.size() < 300) {
+    const Vec3 c(L * u(rng), L * u(rng), L * u(rng));
+    bool free = true;
+    for (const auto& q : x) {
+      Vec3 r = c - q;
+      s.periodic.nearest_image(r.data());
+      free = free && r.norm() > 2.05 * kR;
+    }
+    if (free) x.push_back(c);
+  }
+  Vec3 mean = Vec3::Zero();
+  std::vector<Vec3> v;
+  for (std::size_t i = 0; i < x.size(); ++i) v.emplace_back(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5), mean += v.back();
+  mean /= static_cast<double>(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) eng.add(x[i], kR, static_cast<double>(i), 0, v[i] - mean);
+  const double dt = 0.05 * eng.rayleigh_time();
+  eng.prepare(dt);
+  const double e0 = eng.kinetic_energy() + eng.contact_energy();
+  long contacts = 0;
+  for (int n = 0; n < 20000; ++n) {
+    eng.step(dt);
+    contacts += eng.stats().contacts;
+  }
+  const auto& p = eng.particles();
+  Vec3 mom = Vec3::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) mom += Vec3(p.v[3 * i], p.v[3 * i + 1], p.v[3 * i + 2]);
+  EXPECT_LT(mom.norm(), 1e-12);
+  EXPECT_GT(contacts, 1000);
+  EXPECT_LT(std::abs(eng.kinetic_energy() + eng.contact_energy() - e0) / e0, 1e-4);
+  long brute = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      double r[3] = {p.x[3 * i] - p.x[3 * j], p.x[3 * i + 1] - p.x[3 * j + 1], p.x[3 * i + 2] - p.x[3 * j + 2]};
+      s.periodic.nearest_image(r);
+      brute += std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]) < 2.0 * kR ? 1 : 0;
+    }
+  EXPECT_EQ(eng.stats().contacts, brute);
+  for (double c : p.x) {
+    EXPECT_GE(c, 0.0);
+    EXPECT_LT(c, L);
+  }
 }

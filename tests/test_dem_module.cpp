@@ -54,11 +54,32 @@ TEST(DemModule, BadParticleInputIsRefusedWithFileLineKey) {
             std::string::npos);
   EXPECT_NE(error_of(dem_case(), {"insertion.mode=lattice", "insertion.lattice_count=[20,20,20]"}).find("key 'insertion.lattice_count': the lattice does not fit"),
             std::string::npos);
-  EXPECT_NE(error_of(dem_case(), {"boundary.x=periodic"}).find("key 'boundary.x': periodic boundaries are not available for particles"),
+  EXPECT_NE(error_of(dem_case(), {"boundary.x=periodic", "particles.diameter=0.009", "insertion.count=2"})
+                .find("key 'boundary.x': a periodic side for particles needs the domain at least 0.0225 m long along x"),
             std::string::npos);
   EXPECT_NE(error_of(dem_case(), {"insertion.count=100000"}).find("key 'insertion.count': only"), std::string::npos);
   EXPECT_NE(error_of(dem_case(), {"particles.dt_fraction=0.5"}).find("key 'particles.dt_fraction': value 0.5 is out of range"),
             std::string::npos);
+}
+
+TEST(DemModule, PeriodicSidesLetTheParticlesThroughAndKeepThemInTheDomain) {
+  // gravity tilted along x, x periodic: the spheres slide and roll through the x sides
+  // for ever; none is lost, every centre stays in the domain, and none stops at a wall
+  auto sim = make_simulation(test::parse(dem_case(5, 0.15), {"boundary.x=periodic", "physics.gravity=[4.0, 0.0, -9.81]",
+                                                             "particles.rolling_friction=0.0"}),
+                             test::scratch_dir("periodic"));
+  sim->start();
+  ASSERT_EQ(sim->run().status, RunStatus::completed);
+  const ParticleView p = sim->state().particles();
+  ASSERT_EQ(p.count, 125u);
+  double vx = 0.0;
+  for (std::size_t i = 0; i < p.count; ++i) {
+    EXPECT_GE(p.position[3 * i], 0.0);
+    EXPECT_LT(p.position[3 * i], 0.02);
+    vx += p.vectors.at("velocity")[3 * i] / static_cast<double>(p.count);
+  }
+  // a wall would hold them at rest; free, they gain about g_x t (less the rolling share)
+  EXPECT_GT(vx, 0.2);
 }
 
 TEST(DemModule, ParticlesFallSettleAndAreWritten) {

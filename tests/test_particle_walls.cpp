@@ -71,7 +71,7 @@ double restitution_on(const dem::Wall& floor, double e) {
   dem::Engine eng(settings(e, 0.0));
   eng.add_wall(floor);
   eng.add(Vec3(0.0013, -0.0021, kR * 1.0001), kR, 0, 0, Vec3(0, 0, -1.0));
-  const double dt = dem::Engine::kDefaultRayleighFraction * eng.rayleigh_time();
+  const double dt = dem::Engine::default_rayleigh_fraction(e) * eng.rayleigh_time();
   eng.prepare(dt);
   for (int s = 0; s < 100000 && !(eng.particles().v[2] > 0 && eng.particles().x[2] > kR * 1.0001); ++s) eng.step(dt);
   return eng.particles().v[2];

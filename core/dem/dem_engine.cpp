@@ -29,6 +29,7 @@ inline Vec3 load(const std::vector<double>& a, std::size_t i) { return Vec3(a[3 
 Engine::Engine(EngineSettings s) : s_(s) {
   pp_ = make_constants(s.particle, s.particle, s.particle_particle, s.rolling_model, s.rolling_damping);
   pw_ = make_constants(s.particle, s.wall, s.particle_wall, s.rolling_model, s.rolling_damping);
+  list_.set_periodic(s.periodic);
 }
 
 std::size_t Engine::add(const Vec3& x, double radius, double id, double band, const Vec3& v) {
@@ -68,6 +69,7 @@ void Engine::prepare(double dt) {
   double rmax = 0.0;
   for (double r : p_.radius) rmax = std::max(rmax, r);
   skin_ = s_.skin > 0.0 ? s_.skin : 0.5 * rmax;
+  if (s_.periodic.any()) wrap_positions();
   wall_history_.assign(kHistory * walls_.size() * p_.size(), 0.0);
   rebuild();
   compute_forces(dt);
@@ -82,7 +84,7 @@ void Engine::rebuild() {
     // Reorder the arrays by linked cell: neighbours become neighbours in memory.
     double rmax = 0.0;
     for (double r : p_.radius) rmax = std::max(rmax, r);
-    const auto perm = NeighborList::cell_order(p_, 2.0 * rmax + skin_);
+    const auto perm = NeighborList::cell_order(p_, 2.0 * rmax + skin_, s_.periodic);
     p_.permute(perm);
     std::vector<double> wh(wall_history_.size());
     const std::size_t nw = walls_.size();
@@ -112,8 +114,16 @@ void Engine::compute_forces(double dt) {
   const std::size_t nw = walls_.size();
   if (wall_mask_.size() != p_.size()) wall_mask_.resize(p_.size(), 0);
   for (auto& w : walls_) w.set_time(time_);  // turning walls stand where they are at this time
+  // the last forces, kept for the dashpots' end-of-step velocity (ContactGeometry::dv_end)
+  f_prev_.swap(p_.f);
+  t_prev_.swap(p_.t);
+  p_.f.resize(3 * p_.size());
+  p_.t.resize(3 * p_.size());
+  if (f_prev_.size() != p_.f.size()) f_prev_.assign(p_.f.size(), 0.0), t_prev_.assign(p_.t.size(), 0.0);
+  const double half = 0.5 * dt;
   long contacts = 0, wall_contacts = 0;
   double max_overlap = 0.0;
+  const bool periodic = s_.periodic.any();
   // Each contact is evaluated once (half list). A thread owns a contiguous chunk of
   // slots (static schedule) and writes forces straight into the particle arrays for
   // slots of its chunk; a reaction on a partner in another chunk (rare after cell
@@ -140,11 +150,14 @@ void Engine::compute_forces(double dt) {
     for (std::size_t i = lo; i < hi; ++i) {
       const Vec3 xi = load(p_.x, i), vi = load(p_.v, i), wi = load(p_.w, i);
       const double ri = p_.radius[i], mi = p_.mass[i], Ii = p_.inertia[i];
+      // half a step of the last accelerations: v and w at the step's end, predicted
+      const Vec3 ai = (half / mi) * load(f_prev_, i), alpha_i = (half / Ii) * load(t_prev_, i);
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
       double nc = 0;
       for (std::size_t k = list_.begin(i); k < list_.end(i); ++k) {
         const std::size_t j = list_.neighbor(k);
-        const Vec3 r = xi - load(p_.x, j);
+        Vec3 r = xi - load(p_.x, j);
+        if (periodic) s_.periodic.nearest_image(r.data());
         const double rj = p_.radius[j];
         const double d2 = r.squaredNorm(), rs = ri + rj;
         double* h = list_.history(k);
@@ -163,6 +176,8 @@ void Engine::compute_forces(double dt) {
         const Vec3 wj = load(p_.w, j);
         g.v_rel = vi - load(p_.v, j) + wi.cross(-ri * g.n) - wj.cross(rj * g.n);
         g.w_rel = wi - wj;
+        g.dv_end = ai - (half / p_.mass[j]) * load(f_prev_, j) + alpha_i.cross(-ri * g.n) -
+                   ((half / p_.inertia[j]) * load(t_prev_, j)).cross(rj * g.n);
         const ContactResult c = hertz_mindlin(pp_, g, h, dt);
         f += c.force;
         t += c.torque_tangential + c.torque_rolling;
@@ -200,6 +215,7 @@ void Engine::compute_forces(double dt) {
         g.r_i = ri;
         g.v_rel = vi + wi.cross(-ri * g.n) - wc.velocity;
         g.w_rel = wi;
+        g.dv_end = ai + alpha_i.cross(-ri * g.n);
         const ContactResult c = hertz_mindlin(pw_, g, h, dt);
         f += c.force;
         t += c.torque_tangential + c.torque_rolling;
@@ -279,9 +295,16 @@ void Engine::kick(double half_dt, double dt) {
   }
 }
 
+void Engine::wrap_positions() {
+  const long n = static_cast<long>(p_.size());
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i) s_.periodic.wrap(&p_.x[3 * static_cast<std::size_t>(i)]);
+}
+
 void Engine::step(double dt) {
   // Velocity Verlet: half kick and drift, forces at the new positions, half kick.
   kick<true>(0.5 * dt, dt);
+  if (s_.periodic.any()) wrap_positions();
   if (list_.needs_rebuild(p_)) rebuild();  // also after particles were added
   time_ += dt;
   compute_forces(dt);
@@ -320,7 +343,9 @@ double Engine::contact_energy() const {
     const Vec3 xi = load(p_.x, i);
     for (std::size_t j = i + 1; j < p_.size(); ++j) {
       const double rs = p_.radius[i] + p_.radius[j];
-      const double d = (xi - load(p_.x, j)).norm();
+      Vec3 r = xi - load(p_.x, j);
+      s_.periodic.nearest_image(r.data());
+      const double d = r.norm();
       if (d < rs) {
         const double re = p_.radius[i] * p_.radius[j] / rs, ov = rs - d;
         e += 8.0 / 15.0 * pp_.e_eff * std::sqrt(re) * std::pow(ov, 2.5);

@@ -23,6 +23,7 @@ struct EngineSettings {
   Vec3 gravity = Vec3(0, 0, -9.81);
   double skin = 0.0;           ///< absolute (m); 0: a quarter of the largest diameter
   int reorder_every = 20;      ///< neighbour rebuilds between reorderings by cell
+  PeriodicBox periodic;        ///< periodic sides (none by default)
 };
 
 /// The particles' contact load on a wall: force, and moment about the wall's point.
@@ -75,9 +76,16 @@ class Engine {
   long neighbor_builds() const { return list_.builds(); }
 
   /// Default and largest accepted DEM step as fractions of the Rayleigh time. Measured
-  /// (docs/validation.md): restitution 0.2/0.5/0.9 within 1 % at 0.1, within 3 % at
-  /// 0.2, 23 % off at 0.4 for e = 0.2 (about 5 steps per stiff wall contact).
+  /// over the arrival phase of the contact (docs/validation.md 3): restitution within
+  /// 1.7 % at 0.1 T_R for e >= 0.5, but up to 4.4 % off at e = 0.2; within 1.7 % at
+  /// 0.05 T_R down to e = 0.2. The default fraction is therefore 0.1, or 0.05 when some
+  /// restitution lies below 0.5.
   static constexpr double kDefaultRayleighFraction = 0.1;
+  static constexpr double kLowRestitutionFraction = 0.05;
+  static constexpr double kLowRestitution = 0.5;
+  static double default_rayleigh_fraction(double smallest_restitution) {
+    return smallest_restitution < kLowRestitution ? kLowRestitutionFraction : kDefaultRayleighFraction;
+  }
   static constexpr double kMaxRayleighFraction = 0.25;
   /// Smallest Rayleigh time over the particles (the DEM step is a fraction of it).
   double rayleigh_time() const;
@@ -96,6 +104,8 @@ class Engine {
   /// v += half_dt F/m, w += half_dt T/I, and with Drift also x += dt v.
   template <bool Drift>
   void kick(double half_dt, double dt);
+  /// Periodic sides: positions back into the box after a drift.
+  void wrap_positions();
 
   EngineSettings s_;
   PairConstants pp_, pw_;
@@ -111,6 +121,7 @@ class Engine {
   std::vector<std::uint16_t> wall_mask_;    // per particle: walls in contact at the last step
   std::vector<WallLoad> thread_loads_, wall_loads_;  // per thread and wall; per wall
   double time_ = 0.0;
+  std::vector<double> f_prev_, t_prev_;  // the forces and torques of the last evaluation
   StepStats stats_;
   double skin_ = 0.0;
   long rebuilds_since_reorder_ = 0;

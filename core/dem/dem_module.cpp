@@ -52,8 +52,9 @@ void DemModule::register_keys(Schema& s) {
          .description = "EPSD dashpot ratio eta_r (0: spring only, EPSD2)", .default_value = Value{0.0}, .min = 0.0,
          .max = 1.0});
   s.add({.key = "particles.dt_fraction", .type = ValueType::real,
-         .description = "DEM time step as a fraction of the Rayleigh time (restitution within 1 % at 0.1)",
-         .default_value = Value{dem::Engine::kDefaultRayleighFraction}, .min = 0.0,
+         .description = "DEM time step as a fraction of the Rayleigh time (default 0.1, or 0.05 when a restitution is "
+                        "below 0.5: restitution then within 2 % at any arrival phase)",
+         .min = 0.0,
          .max = dem::Engine::kMaxRayleighFraction, .min_exclusive = true});
   s.add({.key = "particles.skin", .type = ValueType::real,
          .description = "Neighbour-list skin as a fraction of the diameter", .default_value = Value{0.25},
@@ -137,8 +138,14 @@ void DemModule::register_keys(Schema& s) {
         p.fail("particles.diameter", m.str());
       }
       const char* bk[3] = {"boundary.x", "boundary.y", "boundary.z"};
-      if (p.string(bk[a]) == "periodic")
-        p.fail(bk[a], "periodic boundaries are not available for particles yet; use \"wall\"");
+      // the nearest image is the only one in reach when the period exceeds two cut-offs
+      const double cut = d * (1.0 + p.real("particles.skin"));
+      if (p.string(bk[a]) == "periodic" && L[a] < 2.0 * cut) {
+        std::ostringstream m;
+        m << "a periodic side for particles needs the domain at least " << 2.0 * cut << " m long along " << "xyz"[a]
+          << " (two diameters plus skins), it is " << L[a] << " m";
+        p.fail(bk[a], m.str());
+      }
     }
     if (p.string("insertion.mode") == "lattice") {
       const Index3 n = p.int3("insertion.lattice_count");
@@ -165,7 +172,7 @@ void DemModule::register_keys(Schema& s) {
 }
 
 DemModule::DemModule(const CaseParameters& p)
-    : params_(p), dt_fraction_(p.real("particles.dt_fraction")), raining_(p.string("insertion.mode") == "rain") {
+    : params_(p), raining_(p.string("insertion.mode") == "rain") {
   dem::EngineSettings s;
   s.particle = {p.real("particles.density"), p.real("particles.youngs_modulus"), p.real("particles.poisson_ratio")};
   s.wall = {p.real("particles.density"), p.real("walls.youngs_modulus"), p.real("walls.poisson_ratio")};
@@ -175,10 +182,18 @@ DemModule::DemModule(const CaseParameters& p)
                      p.real_or("walls.friction", s.particle_particle.friction),
                      p.real_or("walls.rolling_friction", s.particle_particle.rolling_friction)};
   s.rolling_model = rolling_model(p.string("particles.rolling_model"));
+  dt_fraction_ = p.real_or("particles.dt_fraction", dem::Engine::default_rayleigh_fraction(std::min(
+                                                        s.particle_particle.restitution, s.particle_wall.restitution)));
   s.rolling_damping = p.real("particles.rolling_damping");
   s.gravity = p.vec3("physics.gravity");
   s.skin = p.real("particles.skin") * p.real("particles.diameter");
   s.reorder_every = static_cast<int>(p.integer("particles.reorder_every"));
+  const char* axis_key[3] = {"boundary.x", "boundary.y", "boundary.z"};
+  for (int a = 0; a < 3; ++a) {
+    s.periodic.on[static_cast<std::size_t>(a)] = p.string(axis_key[a]) == "periodic";
+    s.periodic.lower[static_cast<std::size_t>(a)] = p.vec3("domain.origin")[a];
+    s.periodic.length[static_cast<std::size_t>(a)] = p.vec3("domain.size")[a];
+  }
   engine_ = std::make_unique<dem::Engine>(s);
 
 }

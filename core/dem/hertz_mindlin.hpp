@@ -30,6 +30,10 @@ struct ContactGeometry {
   double r_i;                  ///< radius of i (lever arm to the contact point)
   Vec3 v_rel;      ///< velocity of i's contact point relative to the partner's
   Vec3 w_rel;      ///< angular velocity of i relative to the partner
+  /// v_rel is the half-step velocity of velocity Verlet, right for the spring's
+  /// displacement over the step; the dashpots need the velocity at the step's end, which
+  /// is v_rel plus this prediction (half a step of the last forces' accelerations).
+  Vec3 dv_end = Vec3::Zero();
 };
 
 struct ContactResult {
@@ -45,8 +49,9 @@ inline ContactResult hertz_mindlin(const PairConstants& c, const ContactGeometry
   // Normal: F = 4/3 E* sqrt(R*) d^(3/2) - gamma sqrt(S_n m*) v_n, no tension.
   const double fn_el = 4.0 / 3.0 * c.e_eff * sqrt_rd * g.overlap;
   const double sn = 2.0 * c.e_eff * sqrt_rd;
-  const double vn = g.v_rel.dot(n);
-  const double fn = std::max(0.0, fn_el - c.gamma * std::sqrt(sn * g.m_eff) * vn);
+  const Vec3 v_end = g.v_rel + g.dv_end;
+  const double vn = g.v_rel.dot(n), vn_end = v_end.dot(n);
+  const double fn = std::max(0.0, fn_el - c.gamma * std::sqrt(sn * g.m_eff) * vn_end);
 
   // Tangential: Mindlin spring on the accumulated tangential displacement (kept in the
   // current tangent plane, its length preserved), dashpot, Coulomb limit.
@@ -55,16 +60,16 @@ inline ContactResult hertz_mindlin(const PairConstants& c, const ContactGeometry
   xi -= xi.dot(n) * n;
   const double xi_new = xi.norm();
   if (xi_new > 0.0) xi *= xi_len / xi_new;
-  const Vec3 vt = g.v_rel - vn * n;
+  const Vec3 vt = g.v_rel - vn * n, vt_end = v_end - vn_end * n;
   xi += vt * dt;
   const double st = 8.0 * c.g_eff * sqrt_rd;
   const double ct = c.gamma * std::sqrt(st * g.m_eff);
-  Vec3 ft = -st * xi - ct * vt;
+  Vec3 ft = -st * xi - ct * vt_end;
   const double ft_max = c.friction * fn;
   const double ft_len = ft.norm();
   if (ft_len > ft_max) {
     ft *= ft_max / ft_len;
-    if (st > 0.0) xi = -(ft + ct * vt) / st;  // the spring holds what friction allows
+    if (st > 0.0) xi = -(ft + ct * vt_end) / st;  // the spring holds what friction allows
   }
   hist[0] = xi[0];
   hist[1] = xi[1];

@@ -9,26 +9,38 @@ namespace demvof::dem {
 
 namespace {
 struct CellGrid {
-  double lo[3], size;
+  double lo[3], size[3];
   long n[3];
+  bool periodic[3];
   std::vector<long> cell_of;       // per particle
   std::vector<std::size_t> start;  // per cell, into sorted
   std::vector<std::size_t> sorted;
 
-  CellGrid(const ParticleArrays& p, double cs) : size(cs) {
+  CellGrid(const ParticleArrays& p, double cs, const PeriodicBox& box) {
     const std::size_t np = p.size();
     double hi[3];
     for (int d = 0; d < 3; ++d) lo[d] = hi[d] = np ? p.x[d] : 0.0;
     for (std::size_t i = 0; i < np; ++i)
       for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], p.x[3 * i + d]), hi[d] = std::max(hi[d], p.x[3 * i + d]);
-    for (int d = 0; d < 3; ++d) n[d] = std::max(1L, static_cast<long>((hi[d] - lo[d]) / cs) + 1);
+    for (int d = 0; d < 3; ++d) {
+      periodic[d] = box.on[d];
+      if (periodic[d]) {
+        // cells tile the period exactly (at least the cut-off wide), so they wrap
+        lo[d] = box.lower[d];
+        n[d] = std::max(1L, static_cast<long>(box.length[d] / cs));
+        size[d] = box.length[d] / static_cast<double>(n[d]);
+      } else {
+        n[d] = std::max(1L, static_cast<long>((hi[d] - lo[d]) / cs) + 1);
+        size[d] = cs;
+      }
+    }
     const long ncell = n[0] * n[1] * n[2];
     cell_of.resize(np);
     std::vector<std::size_t> count(static_cast<std::size_t>(ncell) + 1, 0);
     for (std::size_t i = 0; i < np; ++i) {
       long c[3];
       for (int d = 0; d < 3; ++d)
-        c[d] = std::min(n[d] - 1, static_cast<long>((p.x[3 * i + d] - lo[d]) / cs));
+        c[d] = std::clamp(static_cast<long>(std::floor((p.x[3 * i + d] - lo[d]) / size[d])), 0L, n[d] - 1);
       cell_of[i] = c[0] + n[0] * (c[1] + n[1] * c[2]);
       ++count[static_cast<std::size_t>(cell_of[i]) + 1];
     }
@@ -38,37 +50,52 @@ struct CellGrid {
     std::vector<std::size_t> fill(count.begin(), count.end() - 1);
     for (std::size_t i = 0; i < np; ++i) sorted[fill[static_cast<std::size_t>(cell_of[i])]++] = i;
   }
+
+  /// The distinct neighbour cells of cell c along axis d (c-1, c, c+1; wrapped on a
+  /// periodic axis, where fewer than three cells are all visited once).
+  int neighbours(int d, long c, long* out) const {
+    if (periodic[d] && n[d] < 3) {
+      for (long k = 0; k < n[d]; ++k) out[k] = k;
+      return static_cast<int>(n[d]);
+    }
+    int m = 0;
+    for (long k = c - 1; k <= c + 1; ++k) {
+      if (periodic[d]) out[m++] = (k + n[d]) % n[d];
+      else if (k >= 0 && k < n[d]) out[m++] = k;
+    }
+    return m;
+  }
 };
 }  // namespace
 
-std::vector<std::size_t> NeighborList::cell_order(const ParticleArrays& p, double cell_size) {
-  return CellGrid(p, cell_size).sorted;
+std::vector<std::size_t> NeighborList::cell_order(const ParticleArrays& p, double cell_size, const PeriodicBox& box) {
+  return CellGrid(p, cell_size, box).sorted;
 }
 
 void NeighborList::build(const ParticleArrays& p, double skin, const std::vector<std::size_t>& previous_slot) {
   const std::size_t np = p.size();
   double rmax = 0.0;
   for (double r : p.radius) rmax = std::max(rmax, r);
-  const CellGrid grid(p, 2.0 * rmax + skin);
+  const CellGrid grid(p, 2.0 * rmax + skin, box_);
 
   // Two passes (count, fill) so that each row is contiguous and the build is parallel.
   std::vector<std::size_t> count(np + 1, 0);
   auto visit = [&](std::size_t i, auto&& emit) {
     const long ci = grid.cell_of[i];
-    const long cx = ci % grid.n[0], cy = (ci / grid.n[0]) % grid.n[1], cz = ci / (grid.n[0] * grid.n[1]);
-    for (long dz = -1; dz <= 1; ++dz)
-      for (long dy = -1; dy <= 1; ++dy)
-        for (long dx = -1; dx <= 1; ++dx) {
-          const long x = cx + dx, y = cy + dy, z = cz + dz;
-          if (x < 0 || y < 0 || z < 0 || x >= grid.n[0] || y >= grid.n[1] || z >= grid.n[2]) continue;
-          const auto c = static_cast<std::size_t>(x + grid.n[0] * (y + grid.n[1] * z));
+    long xs[3], ys[3], zs[3];
+    const int nx = grid.neighbours(0, ci % grid.n[0], xs), ny = grid.neighbours(1, (ci / grid.n[0]) % grid.n[1], ys),
+              nz = grid.neighbours(2, ci / (grid.n[0] * grid.n[1]), zs);
+    for (int a = 0; a < nz; ++a)
+      for (int b = 0; b < ny; ++b)
+        for (int e = 0; e < nx; ++e) {
+          const auto c = static_cast<std::size_t>(xs[e] + grid.n[0] * (ys[b] + grid.n[1] * zs[a]));
           for (std::size_t s = grid.start[c]; s < grid.start[c + 1]; ++s) {
             const std::size_t j = grid.sorted[s];
             if (j <= i) continue;  // half list: the lower slot owns the pair
-            const double rx = p.x[3 * i] - p.x[3 * j], ry = p.x[3 * i + 1] - p.x[3 * j + 1],
-                         rz = p.x[3 * i + 2] - p.x[3 * j + 2];
+            double r[3] = {p.x[3 * i] - p.x[3 * j], p.x[3 * i + 1] - p.x[3 * j + 1], p.x[3 * i + 2] - p.x[3 * j + 2]};
+            box_.nearest_image(r);
             const double cut = p.radius[i] + p.radius[j] + skin;
-            if (rx * rx + ry * ry + rz * rz < cut * cut) emit(j);
+            if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < cut * cut) emit(j);
           }
         }
   };
@@ -136,8 +163,9 @@ bool NeighborList::needs_rebuild(const ParticleArrays& p) const {
 #pragma omp parallel for reduction(| : over)
   for (long i = 0; i < n; ++i) {
     const auto s = static_cast<std::size_t>(3 * i);
-    const double dx = p.x[s] - x_at_build_[s], dy = p.x[s + 1] - x_at_build_[s + 1], dz = p.x[s + 2] - x_at_build_[s + 2];
-    over |= (dx * dx + dy * dy + dz * dz > lim2) ? 1 : 0;
+    double r[3] = {p.x[s] - x_at_build_[s], p.x[s + 1] - x_at_build_[s + 1], p.x[s + 2] - x_at_build_[s + 2]};
+    box_.nearest_image(r);  // a sphere wrapped through a periodic side has not moved a period
+    over |= (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] > lim2) ? 1 : 0;
   }
   return over != 0;
 }

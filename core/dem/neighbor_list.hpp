@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dem/particles.hpp"
+#include "dem/periodic_box.hpp"
 
 namespace demvof::dem {
 
@@ -18,6 +19,9 @@ constexpr int kHistory = 6;
 
 class NeighborList {
  public:
+  /// Periodic sides: linked cells wrap and distances are to the nearest image. Set
+  /// before the first build; positions must lie in the box along periodic axes.
+  void set_periodic(const PeriodicBox& box) { box_ = box; }
   /// Build for all particles, keeping the history of pairs that were already listed.
   /// `previous_slot[s]`: slot that particle s had at the last build (identity unless
   /// the arrays were reordered since).
@@ -25,7 +29,7 @@ class NeighborList {
   /// True once some particle has moved more than half the skin since the last build.
   bool needs_rebuild(const ParticleArrays& p) const;
   /// Slots in linked-cell order (for reordering the arrays); cell size as for the list.
-  static std::vector<std::size_t> cell_order(const ParticleArrays& p, double cell_size);
+  static std::vector<std::size_t> cell_order(const ParticleArrays& p, double cell_size, const PeriodicBox& box = {});
 
   std::size_t begin(std::size_t i) const { return offsets_[i]; }
   std::size_t end(std::size_t i) const { return offsets_[i + 1]; }
@@ -47,6 +51,7 @@ class NeighborList {
   std::vector<double> x_at_build_;
   double skin_ = 0.0;
   long builds_ = 0;
+  PeriodicBox box_;
 };
 
 }  // namespace demvof::dem
