@@ -62,7 +62,9 @@ void TankGeometry::setup(State& state) {
 
 void TankGeometry::add_particle_walls(State& state) {
   const auto t0 = Clock::now();
-  const double d = params_.real("particles.diameter");
+  double d = params_.real("particles.diameter");  // the largest type's, for the reach
+  if (params_.has("particles.type_diameter"))
+    for (double x : params_.real_list("particles.type_diameter")) d = std::max(d, x);
   ParticleWallOptions o;
   o.spacing = params_.real_or("walls.distance_spacing", 0.25 * d);
   o.band = std::max(d, 4.0 * o.spacing);  // a particle's reach (its radius) and the interpolation's

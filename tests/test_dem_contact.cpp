@@ -307,6 +307,18 @@ TEST(DemWalls, EllipticalHeadDistanceAndNormal) {
   }
   // above the join the head does not act
   EXPECT_FALSE(wall_contact(h, Vec3(0.09, 0, 0.12), 0.001, c));
+  // just above the join (within a radius) the head does not act either, wherever the
+  // point lies: near the rim the cylinder above takes the contact, near the axis the head
+  // is a depth E below (clamping such points onto the join plane once pushed a sphere
+  // sideways at 18 m/s)
+  Wall cyl = h;
+  cyl.kind = Wall::Kind::cylinder;
+  cyl.z_min = 0.1;
+  for (double r : {0.0, 0.0046, 0.03, 0.06, 0.0941}) {
+    const Vec3 x(r, 0.0, 0.1 + 0.0009);
+    EXPECT_FALSE(wall_contact(h, x, 1.0, c)) << r;
+    EXPECT_EQ(wall_contact(cyl, x, 0.001, c), r > 0.094) << r;
+  }
 }
 
 TEST(DemWalls, SphereRollsDownTheEllipticalHeadWithTheEnergyOfRolling) {
@@ -431,4 +443,60 @@ TEST(DemPeriodic, ElasticGasInAFullyPeriodicBoxKeepsItsEnergyAndMomentum) {
     EXPECT_GE(c, 0.0);
     EXPECT_LT(c, L);
   }
+}
+
+TEST(DemTypes, EachPairOfTypesHasItsOwnMaterialAndRestitution) {
+  // glass-like A and steel-like B: each pair rebounds with its own restitution, the
+  // contact lasts the Hertz time of the mixed effective parameters, and momentum is kept
+  EngineSettings s = settings(0.5, 0.0, 0.0, RollingModel::none);
+  s.types = {{2500.0, 1e7, 0.25}, {7800.0, 2e8, 0.3}};
+  s.pair_interactions = {{0.9, 0.0, 0.0}, {0.5, 0.0, 0.0}, {0.5, 0.0, 0.0}, {0.7, 0.0, 0.0}};
+  s.wall_interactions = {{0.8, 0.0, 0.0}, {0.6, 0.0, 0.0}};
+  const double e_pair[2][2] = {{0.9, 0.5}, {0.5, 0.7}}, e_wall[2] = {0.8, 0.6};
+  for (int a = 0; a < 2; ++a) {
+    // onto the floor
+    {
+      Engine eng(s);
+      eng.add_wall(floor_wall());
+      eng.add(Vec3(0, 0, kR * 1.0001), kR, 0, 0, Vec3(0, 0, -1.0), a);
+      const double dt = Engine::kDefaultRayleighFraction * eng.rayleigh_time();
+      eng.prepare(dt);
+      bool touched = false;
+      for (int n = 0; n < 100000; ++n) {
+        eng.step(dt);
+        touched = touched || eng.stats().wall_contacts > 0;
+        if (touched && eng.stats().wall_contacts == 0) break;
+      }
+      EXPECT_NEAR(vz(eng, 0), e_wall[a], 0.02 * e_wall[a]) << "type " << a << " on the wall";
+    }
+    for (int b = a; b < 2; ++b) {
+      Engine eng(s);
+      eng.add(Vec3(-kR * 1.0001, 0, 0), kR, 0, 0, Vec3(0.5, 0, 0), a);
+      eng.add(Vec3(kR * 1.0001, 0, 0), kR, 1, 0, Vec3(-0.5, 0, 0), b);
+      const double dt = Engine::kDefaultRayleighFraction * eng.rayleigh_time();
+      eng.prepare(dt);
+      const auto& p = eng.particles();
+      const double p0 = p.mass[0] * p.v[0] + p.mass[1] * p.v[3];
+      bool touched = false;
+      int steps = 0;
+      for (int n = 0; n < 100000; ++n) {
+        eng.step(dt);
+        if (eng.stats().contacts > 0) touched = true, ++steps;
+        if (touched && eng.stats().contacts == 0) break;
+      }
+      const std::size_t i = p.id[0] == 0 ? 0 : 1, j = 1 - i;
+      EXPECT_NEAR(p.v[3 * j] - p.v[3 * i], e_pair[a][b], 0.02 * e_pair[a][b]) << "types " << a << ", " << b;
+      EXPECT_NEAR(p.mass[0] * p.v[0] + p.mass[1] * p.v[3], p0, 1e-12 * std::abs(p.mass[0] + p.mass[1]));
+      // masses from each type's density
+      EXPECT_NEAR(p.mass[i], s.types[static_cast<std::size_t>(a)].density * 4.0 / 3.0 * M_PI * kR * kR * kR, 1e-15);
+      if (e_pair[a][b] > 0.85) {
+        // nearly elastic: the duration is the Hertz time of E*, m*, R* of the mixed pair
+        const double m_eff = p.mass[0] * p.mass[1] / (p.mass[0] + p.mass[1]);
+        const double tc = hertz_contact_duration(m_eff, 0.5 * kR, eng.pair_constants(a, b).e_eff, 1.0);
+        EXPECT_NEAR(steps * dt, tc, 0.03 * tc);
+      }
+    }
+  }
+  EXPECT_NEAR(effective_youngs(s.types[0], s.types[1]),
+              1.0 / ((1 - 0.25 * 0.25) / 1e7 + (1 - 0.3 * 0.3) / 2e8), 1e-6);
 }

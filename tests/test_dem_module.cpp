@@ -82,6 +82,31 @@ TEST(DemModule, PeriodicSidesLetTheParticlesThroughAndKeepThemInTheDomain) {
   EXPECT_GT(vx, 0.2);
 }
 
+TEST(DemModule, TwoParticleTypesAreInsertedInTheirSharesWithTheirOwnSizeAndDensity) {
+  auto sim = make_simulation(
+      test::parse(dem_case(6), {"particles.types=2", "particles.type_share=[1.0, 3.0]",
+                                "particles.type_diameter=[0.002, 0.0015]", "particles.type_density=[2500.0, 7800.0]",
+                                "particles.pair_restitution=[0.5, 0.6, 0.7]"}),
+      test::scratch_dir("types"));
+  sim->start();
+  const ParticleView p = sim->state().particles();
+  ASSERT_EQ(p.count, 216u);
+  int count[2] = {0, 0};
+  for (std::size_t i = 0; i < p.count; ++i) {
+    const int t = static_cast<int>(p.scalars.at("type")[i]);
+    ++count[t];
+    EXPECT_DOUBLE_EQ(p.scalars.at("diameter")[i], t == 0 ? 0.002 : 0.0015);
+  }
+  EXPECT_EQ(count[0], 54);   // a quarter
+  EXPECT_EQ(count[1], 162);  // three quarters
+  EXPECT_NE(error_of(dem_case(), {"particles.types=2", "particles.type_density=[2500.0]"})
+                .find("key 'particles.type_density': needs one value per particle type (particles.types = 2), got 1"),
+            std::string::npos);
+  EXPECT_NE(error_of(dem_case(), {"particles.types=2", "particles.pair_friction=[0.5, 0.5]"})
+                .find("key 'particles.pair_friction': needs one value per pair of types, the upper triangle: 3"),
+            std::string::npos);
+}
+
 TEST(DemModule, ParticlesFallSettleAndAreWritten) {
   const std::string dir = test::scratch_dir("settle");
   auto sim = make_simulation(test::parse(dem_case(6, 0.3), {"output.interval=0.15"}), dir);

@@ -142,6 +142,16 @@ Value convert(const Ctx& c, const toml::node& n) {
       }
       return v;
     }
+    case ValueType::real_list: {
+      auto a = n.as_array();
+      if (!a || a->empty()) c.fail("expects a non-empty array of numbers, got " + (a ? std::string("an empty array") : node_type(n)));
+      std::vector<double> out;
+      for (const auto& e : *a) {
+        out.push_back(to_real(c, e));
+        check_range(c, out.back());
+      }
+      return out;
+    }
     case ValueType::string_list: {
       auto a = n.as_array();
       if (!a) c.fail("expects an array of strings, got " + node_type(n));

@@ -18,6 +18,7 @@ std::string type_name(ValueType t) {
     case ValueType::vec3: return "array of 3 numbers";
     case ValueType::int3: return "array of 3 integers";
     case ValueType::string_list: return "array of strings";
+    case ValueType::real_list: return "array of numbers";
   }
   return "?";
 }
@@ -40,6 +41,11 @@ std::string value_to_string(const Value& v) {
     std::string operator()(const Vec3& x) const { return "[" + fmt(x[0]) + ", " + fmt(x[1]) + ", " + fmt(x[2]) + "]"; }
     std::string operator()(const Index3& x) const {
       return "[" + std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " + std::to_string(x[2]) + "]";
+    }
+    std::string operator()(const std::vector<double>& x) const {
+      std::string s = "[";
+      for (std::size_t i = 0; i < x.size(); ++i) s += (i ? ", " : "") + fmt(x[i]);
+      return s + "]";
     }
     std::string operator()(const std::vector<std::string>& x) const {
       std::string s = "[";
@@ -117,6 +123,10 @@ bool CaseParameters::boolean(const std::string& key) const { return std::get<boo
 const std::string& CaseParameters::string(const std::string& key) const { return std::get<std::string>(at(key)); }
 const Vec3& CaseParameters::vec3(const std::string& key) const { return std::get<Vec3>(at(key)); }
 const Index3& CaseParameters::int3(const std::string& key) const { return std::get<Index3>(at(key)); }
+const std::vector<double>& CaseParameters::real_list(const std::string& key) const {
+  return std::get<std::vector<double>>(at(key));
+}
+
 const std::vector<std::string>& CaseParameters::string_list(const std::string& key) const {
   return std::get<std::vector<std::string>>(at(key));
 }

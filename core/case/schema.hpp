@@ -15,10 +15,10 @@
 
 namespace demvof {
 
-enum class ValueType { real, integer, boolean, string, choice, vec3, int3, string_list };
+enum class ValueType { real, integer, boolean, string, choice, vec3, int3, string_list, real_list };
 std::string type_name(ValueType t);
 
-using Value = std::variant<double, long, bool, std::string, Vec3, Index3, std::vector<std::string>>;
+using Value = std::variant<double, long, bool, std::string, Vec3, Index3, std::vector<std::string>, std::vector<double>>;
 std::string value_to_string(const Value& v);
 
 struct KeySpec {
@@ -85,6 +85,8 @@ class CaseParameters {
   const Vec3& vec3(const std::string& key) const;
   const Index3& int3(const std::string& key) const;
   const std::vector<std::string>& string_list(const std::string& key) const;
+  /// An array of numbers (each in the key's unit and range).
+  const std::vector<double>& real_list(const std::string& key) const;
   double real_or(const std::string& key, double fallback) const { return has(key) ? real(key) : fallback; }
 
   const Origin& origin(const std::string& key) const;

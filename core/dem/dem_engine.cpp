@@ -27,14 +27,30 @@ inline Vec3 load(const std::vector<double>& a, std::size_t i) { return Vec3(a[3 
 }  // namespace
 
 Engine::Engine(EngineSettings s) : s_(s) {
-  pp_ = make_constants(s.particle, s.particle, s.particle_particle, s.rolling_model, s.rolling_damping);
-  pw_ = make_constants(s.particle, s.wall, s.particle_wall, s.rolling_model, s.rolling_damping);
+  materials_ = s.types.empty() ? std::vector<Material>{s.particle} : s.types;
+  const std::size_t nt = materials_.size();
+  if (!s.types.empty() && (s.pair_interactions.size() != nt * nt || s.wall_interactions.size() != nt))
+    throw std::invalid_argument("DEM types: need types^2 pair interactions and one wall interaction per type");
+  for (std::size_t a = 0; a < nt; ++a) {
+    for (std::size_t b = 0; b < nt; ++b) {
+      const Interaction& in = s.types.empty() ? s.particle_particle : s.pair_interactions[a * nt + b];
+      if (!s.types.empty() && !(in.restitution == s.pair_interactions[b * nt + a].restitution &&
+                                in.friction == s.pair_interactions[b * nt + a].friction &&
+                                in.rolling_friction == s.pair_interactions[b * nt + a].rolling_friction))
+        throw std::invalid_argument("DEM types: the pair interactions must be symmetric");
+      pp_.push_back(make_constants(materials_[a], materials_[b], in, s.rolling_model, s.rolling_damping));
+    }
+    pw_.push_back(make_constants(materials_[a], s.wall, s.types.empty() ? s.particle_wall : s.wall_interactions[a],
+                                 s.rolling_model, s.rolling_damping));
+  }
   list_.set_periodic(s.periodic);
 }
 
-std::size_t Engine::add(const Vec3& x, double radius, double id, double band, const Vec3& v) {
-  const double mass = s_.particle.density * 4.0 / 3.0 * 3.14159265358979323846 * radius * radius * radius;
+std::size_t Engine::add(const Vec3& x, double radius, double id, double band, const Vec3& v, int type) {
+  if (type < 0 || type >= type_count()) throw std::invalid_argument("DEM: particle type out of range");
+  const double mass = material(type).density * 4.0 / 3.0 * 3.14159265358979323846 * radius * radius * radius;
   const std::size_t slot = p_.append(x.data(), v.data(), radius, mass, 0.4 * mass * radius * radius, id, band);
+  p_.type[slot] = type;
   if (prepared_) {
     // added during the run (rain): no wall history yet; the list is rebuilt on the next
     // step (its position record no longer matches the particle count)
@@ -61,7 +77,8 @@ bool Engine::clear_of_walls(const Vec3& x, double r) const {
 
 double Engine::rayleigh_time() const {
   double t = std::numeric_limits<double>::infinity();
-  for (double r : p_.radius) t = std::min(t, dem::rayleigh_time(r, s_.particle));
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    t = std::min(t, dem::rayleigh_time(p_.radius[i], material(static_cast<int>(p_.type[i]))));
   return t;
 }
 
@@ -124,6 +141,7 @@ void Engine::compute_forces(double dt) {
   long contacts = 0, wall_contacts = 0;
   double max_overlap = 0.0;
   const bool periodic = s_.periodic.any();
+  const auto nt_types = static_cast<std::size_t>(type_count());
   // Each contact is evaluated once (half list). A thread owns a contiguous chunk of
   // slots (static schedule) and writes forces straight into the particle arrays for
   // slots of its chunk; a reaction on a partner in another chunk (rare after cell
@@ -152,6 +170,8 @@ void Engine::compute_forces(double dt) {
       const double ri = p_.radius[i], mi = p_.mass[i], Ii = p_.inertia[i];
       // half a step of the last accelerations: v and w at the step's end, predicted
       const Vec3 ai = (half / mi) * load(f_prev_, i), alpha_i = (half / Ii) * load(t_prev_, i);
+      const auto ti = static_cast<std::size_t>(p_.type[i]);
+      const PairConstants* pair_row = &pp_[ti * nt_types];
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
       double nc = 0;
       for (std::size_t k = list_.begin(i); k < list_.end(i); ++k) {
@@ -178,7 +198,7 @@ void Engine::compute_forces(double dt) {
         g.w_rel = wi - wj;
         g.dv_end = ai - (half / p_.mass[j]) * load(f_prev_, j) + alpha_i.cross(-ri * g.n) -
                    ((half / p_.inertia[j]) * load(t_prev_, j)).cross(rj * g.n);
-        const ContactResult c = hertz_mindlin(pp_, g, h, dt);
+        const ContactResult c = hertz_mindlin(pair_row[static_cast<std::size_t>(p_.type[j])], g, h, dt);
         f += c.force;
         t += c.torque_tangential + c.torque_rolling;
         const Vec3 tj = (rj / ri) * c.torque_tangential - c.torque_rolling;
@@ -216,7 +236,7 @@ void Engine::compute_forces(double dt) {
         g.v_rel = vi + wi.cross(-ri * g.n) - wc.velocity;
         g.w_rel = wi;
         g.dv_end = ai + alpha_i.cross(-ri * g.n);
-        const ContactResult c = hertz_mindlin(pw_, g, h, dt);
+        const ContactResult c = hertz_mindlin(pw_[ti], g, h, dt);
         f += c.force;
         t += c.torque_tangential + c.torque_rolling;
         // the reaction on the wall, and its moment about the wall's point (a turning
@@ -348,13 +368,14 @@ double Engine::contact_energy() const {
       const double d = r.norm();
       if (d < rs) {
         const double re = p_.radius[i] * p_.radius[j] / rs, ov = rs - d;
-        e += 8.0 / 15.0 * pp_.e_eff * std::sqrt(re) * std::pow(ov, 2.5);
+        e += 8.0 / 15.0 * pair_constants(static_cast<int>(p_.type[i]), static_cast<int>(p_.type[j])).e_eff * std::sqrt(re) *
+             std::pow(ov, 2.5);
       }
     }
     for (const auto& w : walls_) {
       WallContact wc;
       if (wall_contact(w, xi, p_.radius[i], wc) && wc.gap < p_.radius[i])
-        e += 8.0 / 15.0 * pw_.e_eff * std::sqrt(p_.radius[i]) * std::pow(p_.radius[i] - wc.gap, 2.5);
+        e += 8.0 / 15.0 * wall_constants(static_cast<int>(p_.type[i])).e_eff * std::sqrt(p_.radius[i]) * std::pow(p_.radius[i] - wc.gap, 2.5);
     }
   }
   return e;
@@ -366,7 +387,7 @@ std::vector<double> Engine::serialize() const {
   const std::size_t n = p_.size();
   d.push_back(static_cast<double>(n));
   for (const auto* a : {&p_.x, &p_.v, &p_.w, &p_.f, &p_.t, &p_.radius, &p_.mass, &p_.inertia, &p_.id, &p_.band,
-                        &p_.contacts, &wall_history_})
+                        &p_.type, &p_.contacts, &wall_history_})
     d.insert(d.end(), a->begin(), a->end());
   d.push_back(skin_);
   d.push_back(static_cast<double>(rebuilds_since_reorder_));
@@ -381,7 +402,7 @@ void Engine::deserialize(const std::vector<double>& d) {
   wall_history_.assign(kHistory * walls_.size() * n, 0.0);
   std::size_t k = 1;
   for (auto* a : {&p_.x, &p_.v, &p_.w, &p_.f, &p_.t, &p_.radius, &p_.mass, &p_.inertia, &p_.id, &p_.band,
-                  &p_.contacts, &wall_history_}) {
+                  &p_.type, &p_.contacts, &wall_history_}) {
     if (k + a->size() > d.size()) throw std::runtime_error("DEM checkpoint is truncated");
     std::copy(d.begin() + static_cast<long>(k), d.begin() + static_cast<long>(k + a->size()), a->begin());
     k += a->size();

@@ -14,10 +14,15 @@
 namespace demvof::dem {
 
 struct EngineSettings {
-  Material particle;
+  Material particle;   ///< the material of type 0 (and of all, when `types` is empty)
   Material wall;
   Interaction particle_particle;
   Interaction particle_wall;
+  /// Several particle types: each type's material, the interaction of each pair of types
+  /// (types x types, symmetric, row-major) and of each type with the walls. Empty: one
+  /// type, `particle`, with `particle_particle` and `particle_wall`.
+  std::vector<Material> types;
+  std::vector<Interaction> pair_interactions, wall_interactions;
   RollingModel rolling_model = RollingModel::cdt;
   double rolling_damping = 0.0;
   Vec3 gravity = Vec3(0, 0, -9.81);
@@ -44,7 +49,9 @@ class Engine {
 
   /// Add a sphere (at rest in rotation); returns its slot. Before the run: call
   /// prepare() after the last one. During the run (rain) it joins at the next step.
-  std::size_t add(const Vec3& x, double radius, double id, double band, const Vec3& v = Vec3::Zero());
+  std::size_t add(const Vec3& x, double radius, double id, double band, const Vec3& v = Vec3::Zero(), int type = 0);
+  int type_count() const { return static_cast<int>(materials_.size()); }
+  const Material& material(int type) const { return materials_[static_cast<std::size_t>(type)]; }
   void add_wall(const Wall& w);
   std::vector<Wall>& walls() { return walls_; }
   const std::vector<Wall>& walls() const { return walls_; }
@@ -70,8 +77,10 @@ class Engine {
   ParticleArrays& particles() { return p_; }
   const ParticleArrays& particles() const { return p_; }
   const EngineSettings& settings() const { return s_; }
-  const PairConstants& pair_constants() const { return pp_; }
-  const PairConstants& wall_constants() const { return pw_; }
+  const PairConstants& pair_constants(int a = 0, int b = 0) const {
+    return pp_[static_cast<std::size_t>(a * type_count() + b)];
+  }
+  const PairConstants& wall_constants(int a = 0) const { return pw_[static_cast<std::size_t>(a)]; }
   const StepStats& stats() const { return stats_; }
   long neighbor_builds() const { return list_.builds(); }
 
@@ -108,7 +117,8 @@ class Engine {
   void wrap_positions();
 
   EngineSettings s_;
-  PairConstants pp_, pw_;
+  std::vector<Material> materials_;    // per type
+  std::vector<PairConstants> pp_, pw_;  // per pair of types (row-major), per type with the walls
   ParticleArrays p_;
   std::vector<Wall> walls_;
   NeighborList list_;

@@ -1,9 +1,11 @@
 #include "dem/dem_module.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <cstdint>
+#include <random>
 #include <sstream>
 
 #include "common/error.hpp"
@@ -13,6 +15,56 @@ namespace demvof {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+
+/// One value per particle type: the list key where given, else the scalar key's value.
+std::vector<double> per_type(const CaseParameters& p, const char* list_key, double fallback) {
+  if (p.has(list_key)) return p.real_list(list_key);
+  return std::vector<double>(static_cast<std::size_t>(p.integer("particles.types")), fallback);
+}
+
+/// A symmetric types x types matrix (row-major) from an upper-triangle list key.
+std::vector<double> per_pair(const CaseParameters& p, const char* list_key, double fallback) {
+  const auto n = static_cast<std::size_t>(p.integer("particles.types"));
+  std::vector<double> m(n * n, fallback);
+  if (!p.has(list_key)) return m;
+  const auto& u = p.real_list(list_key);
+  std::size_t k = 0;
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = a; b < n; ++b, ++k) m[a * n + b] = m[b * n + a] = u[k];
+  return m;
+}
+
+std::vector<double> type_diameters(const CaseParameters& p) {
+  return per_type(p, "particles.type_diameter", p.real("particles.diameter"));
+}
+
+double largest_diameter(const CaseParameters& p) {
+  const auto d = type_diameters(p);
+  return *std::max_element(d.begin(), d.end());
+}
+
+/// Exact counts per type from the shares (largest remainder), in an order shuffled by
+/// the seed, so that every type is spread over the whole insertion.
+std::vector<int> assign_types(std::size_t count, const std::vector<double>& share, std::uint64_t seed) {
+  double sum = 0.0;
+  for (double s : share) sum += s;
+  std::vector<std::size_t> n(share.size());
+  std::vector<std::pair<double, std::size_t>> rest;
+  std::size_t given = 0;
+  for (std::size_t t = 0; t < share.size(); ++t) {
+    const double want = static_cast<double>(count) * share[t] / sum;
+    n[t] = static_cast<std::size_t>(std::floor(want));
+    given += n[t];
+    rest.emplace_back(want - std::floor(want), t);
+  }
+  std::sort(rest.begin(), rest.end(), [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
+  for (std::size_t k = 0; given < count; ++k, ++given) ++n[rest[k % rest.size()].second];
+  std::vector<int> types;
+  for (std::size_t t = 0; t < n.size(); ++t) types.insert(types.end(), n[t], static_cast<int>(t));
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + 12345);
+  std::shuffle(types.begin(), types.end(), rng);
+  return types;
+}
 
 dem::RollingModel rolling_model(const std::string& s) {
   if (s == "cdt") return dem::RollingModel::cdt;
@@ -26,7 +78,7 @@ void DemModule::register_keys(Schema& s) {
   s.add({.key = "physics.gravity", .type = ValueType::vec3, .dim = Dimension::acceleration,
          .description = "Gravitational acceleration", .default_value = Value{Vec3(0, 0, -9.81)}});
 
-  s.add_section("particles", "DEM spheres: one material, Hertz-Mindlin contacts (docs/theory.md, DEM).");
+  s.add_section("particles", "DEM spheres: one or several types (materials), Hertz-Mindlin contacts (docs/theory.md, DEM).");
   s.add({.key = "particles.model", .type = ValueType::choice, .description = "`dem` to simulate particles",
          .default_value = Value{std::string("none")}, .choices = {"none", "dem"}});
   s.add({.key = "particles.diameter", .type = ValueType::real, .dim = Dimension::length,
@@ -63,7 +115,33 @@ void DemModule::register_keys(Schema& s) {
          .description = "Neighbour-list rebuilds between reorderings of the particles by cell",
          .default_value = Value{20L}, .min = 1});
 
-  s.add_section("walls", "Particle-wall contacts: the domain's `wall` boundaries and an optional vessel cylinder.");
+  s.add({.key = "particles.types", .type = ValueType::integer,
+         .description = "Number of particle types (materials); the type_* and pair_* lists give each its values",
+         .default_value = Value{1L}, .min = 1, .max = 8});
+  s.add({.key = "particles.type_share", .type = ValueType::real_list,
+         .description = "Share of each type in the inserted spheres (default: equal shares)", .min = 0.0});
+  s.add({.key = "particles.type_diameter", .type = ValueType::real_list, .dim = Dimension::length,
+         .description = "Diameter of each type (default: particles.diameter)", .min = 0.0, .min_exclusive = true});
+  s.add({.key = "particles.type_density", .type = ValueType::real_list, .dim = Dimension::density,
+         .description = "Density of each type (default: particles.density)", .min = 0.0, .min_exclusive = true});
+  s.add({.key = "particles.type_youngs_modulus", .type = ValueType::real_list, .dim = Dimension::pressure,
+         .description = "Young's modulus of each type (default: particles.youngs_modulus)", .min = 0.0,
+         .min_exclusive = true});
+  s.add({.key = "particles.type_poisson_ratio", .type = ValueType::real_list,
+         .description = "Poisson ratio of each type (default: particles.poisson_ratio)", .min = 0.0, .max = 0.5,
+         .max_exclusive = true});
+  s.add({.key = "particles.pair_restitution", .type = ValueType::real_list,
+         .description = "Restitution of each pair of types, upper triangle row by row: (1,1), (1,2), .., (1,n), (2,2), .. "
+                        "(default: particles.restitution)",
+         .min = 0.01, .max = 1.0});
+  s.add({.key = "particles.pair_friction", .type = ValueType::real_list,
+         .description = "Friction of each pair of types, upper triangle as pair_restitution (default: particles.friction)",
+         .min = 0.0});
+  s.add({.key = "particles.pair_rolling_friction", .type = ValueType::real_list,
+         .description = "Rolling friction of each pair of types, upper triangle (default: particles.rolling_friction)",
+         .min = 0.0});
+
+  s.add_section("walls", "Particle-wall contacts: the domain's `wall` boundaries and an optional vessel cylinder, or the geometry's vessel, baffles, impeller and shaft.");
   s.add({.key = "walls.youngs_modulus", .type = ValueType::real, .dim = Dimension::pressure,
          .description = "Young's modulus of the walls (paper Table 3)", .default_value = Value{7e10}, .min = 0.0,
          .min_exclusive = true});
@@ -75,6 +153,12 @@ void DemModule::register_keys(Schema& s) {
          .description = "Particle-wall friction (default: particles.friction)", .min = 0.0});
   s.add({.key = "walls.rolling_friction", .type = ValueType::real,
          .description = "Particle-wall rolling friction (default: particles.rolling_friction)", .min = 0.0});
+  s.add({.key = "walls.type_restitution", .type = ValueType::real_list,
+         .description = "Wall restitution of each particle type (default: walls.restitution)", .min = 0.01, .max = 1.0});
+  s.add({.key = "walls.type_friction", .type = ValueType::real_list,
+         .description = "Wall friction of each particle type (default: walls.friction)", .min = 0.0});
+  s.add({.key = "walls.type_rolling_friction", .type = ValueType::real_list,
+         .description = "Wall rolling friction of each particle type (default: walls.rolling_friction)", .min = 0.0});
   s.add({.key = "walls.distance_spacing", .type = ValueType::real, .dim = Dimension::length,
          .description = "Lattice spacing of the distance fields that make the geometry's baffles, impeller, shaft "
                         "and STL vessel particle walls (default: a quarter of the diameter)",
@@ -129,8 +213,24 @@ void DemModule::register_keys(Schema& s) {
 
   s.add_check([](const CaseParameters& p) {
     if (p.string("particles.model") != "dem") return;
+    const long nt = p.integer("particles.types");
+    for (const char* k : {"particles.type_share", "particles.type_diameter", "particles.type_density",
+                          "particles.type_youngs_modulus", "particles.type_poisson_ratio", "walls.type_restitution",
+                          "walls.type_friction", "walls.type_rolling_friction"})
+      if (p.has(k) && static_cast<long>(p.real_list(k).size()) != nt)
+        p.fail(k, "needs one value per particle type (particles.types = " + std::to_string(nt) + "), got " +
+                      std::to_string(p.real_list(k).size()));
+    for (const char* k : {"particles.pair_restitution", "particles.pair_friction", "particles.pair_rolling_friction"})
+      if (p.has(k) && static_cast<long>(p.real_list(k).size()) != nt * (nt + 1) / 2)
+        p.fail(k, "needs one value per pair of types, the upper triangle: " + std::to_string(nt * (nt + 1) / 2) +
+                      " for " + std::to_string(nt) + " types, got " + std::to_string(p.real_list(k).size()));
+    if (p.has("particles.type_share")) {
+      double sum = 0.0;
+      for (double x : p.real_list("particles.type_share")) sum += x;
+      if (!(sum > 0.0)) p.fail("particles.type_share", "the shares add up to zero");
+    }
     const Vec3 o = p.vec3("domain.origin"), L = p.vec3("domain.size");
-    const double d = p.real("particles.diameter");
+    const double d = largest_diameter(p);
     for (int a = 0; a < 3; ++a) {
       if (d >= L[a]) {
         std::ostringstream m;
@@ -181,12 +281,38 @@ DemModule::DemModule(const CaseParameters& p)
   s.particle_wall = {p.real_or("walls.restitution", s.particle_particle.restitution),
                      p.real_or("walls.friction", s.particle_particle.friction),
                      p.real_or("walls.rolling_friction", s.particle_particle.rolling_friction)};
+  // the types: materials, interactions of each pair and with the walls (one type unless
+  // particles.types says more; its values then are the scalar keys')
+  const auto nt = static_cast<std::size_t>(p.integer("particles.types"));
+  const auto rho = per_type(p, "particles.type_density", s.particle.density);
+  const auto E = per_type(p, "particles.type_youngs_modulus", s.particle.youngs_modulus);
+  const auto nu = per_type(p, "particles.type_poisson_ratio", s.particle.poisson_ratio);
+  const auto e_pp = per_pair(p, "particles.pair_restitution", s.particle_particle.restitution);
+  const auto mu_pp = per_pair(p, "particles.pair_friction", s.particle_particle.friction);
+  const auto mur_pp = per_pair(p, "particles.pair_rolling_friction", s.particle_particle.rolling_friction);
+  const auto e_pw = per_type(p, "walls.type_restitution", s.particle_wall.restitution);
+  const auto mu_pw = per_type(p, "walls.type_friction", s.particle_wall.friction);
+  const auto mur_pw = per_type(p, "walls.type_rolling_friction", s.particle_wall.rolling_friction);
+  double e_min = 1.0;
+  for (std::size_t a = 0; a < nt; ++a) {
+    s.types.push_back({rho[a], E[a], nu[a]});
+    s.wall_interactions.push_back({e_pw[a], mu_pw[a], mur_pw[a]});
+    e_min = std::min(e_min, e_pw[a]);
+    for (std::size_t b = 0; b < nt; ++b) {
+      s.pair_interactions.push_back({e_pp[a * nt + b], mu_pp[a * nt + b], mur_pp[a * nt + b]});
+      e_min = std::min(e_min, e_pp[a * nt + b]);
+    }
+  }
+  s.particle = s.types[0];
+  s.particle_particle = s.pair_interactions[0];
+  s.particle_wall = s.wall_interactions[0];
+  type_diameter_ = type_diameters(p);
+  type_share_ = per_type(p, "particles.type_share", 1.0);
   s.rolling_model = rolling_model(p.string("particles.rolling_model"));
-  dt_fraction_ = p.real_or("particles.dt_fraction", dem::Engine::default_rayleigh_fraction(std::min(
-                                                        s.particle_particle.restitution, s.particle_wall.restitution)));
+  dt_fraction_ = p.real_or("particles.dt_fraction", dem::Engine::default_rayleigh_fraction(e_min));
   s.rolling_damping = p.real("particles.rolling_damping");
   s.gravity = p.vec3("physics.gravity");
-  s.skin = p.real("particles.skin") * p.real("particles.diameter");
+  s.skin = p.real("particles.skin") * largest_diameter(p);
   s.reorder_every = static_cast<int>(p.integer("particles.reorder_every"));
   const char* axis_key[3] = {"boundary.x", "boundary.y", "boundary.z"};
   for (int a = 0; a < 3; ++a) {
@@ -262,10 +388,14 @@ std::string DemModule::description() const {
     << "), walls";
   for (const auto& w : engine_->walls()) d << " " << w.name << (w.omega != 0.0 ? " (turning)" : "");
   d << ", dt " << dt_fraction_ << " x Rayleigh time ";
-  const double tr = engine_->particles().size() > 0
-                        ? engine_->rayleigh_time()
-                        : dem::rayleigh_time(0.5 * params_.real("particles.diameter"), s.particle);
+  const double tr = engine_->particles().size() > 0 ? engine_->rayleigh_time() : types_rayleigh_time();
   d << tr << " s = " << dt_fraction_ * tr << " s";
+  if (engine_->type_count() > 1) {
+    d << "; " << engine_->type_count() << " types (d, rho, E):";
+    for (int t = 0; t < engine_->type_count(); ++t)
+      d << " " << type_diameter_[static_cast<std::size_t>(t)] << " m " << engine_->material(t).density << " kg/m^3 "
+        << engine_->material(t).youngs_modulus << " Pa" << (t + 1 < engine_->type_count() ? "," : "");
+  }
   return d.str();
 }
 
@@ -283,16 +413,25 @@ void DemModule::setup(State& state) {
     v.scalars["diameter"] = dia;
     v.scalars["id"] = p.id;
     v.scalars["band"] = p.band;
+    v.scalars["type"] = p.type;
     v.scalars["contacts"] = p.contacts;
     return v;
   };
+}
+
+double DemModule::types_rayleigh_time() const {
+  double t = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < engine_->type_count(); ++k)
+    t = std::min(t, dem::rayleigh_time(0.5 * type_diameter_[static_cast<std::size_t>(k)], engine_->material(k)));
+  return t;
 }
 
 void DemModule::initialize(State& state) {
   add_walls();
   engine_->set_time(state.time);
   const CaseParameters& p = params_;
-  const double d = p.real("particles.diameter");
+  // positions are laid out for the largest type, so no two spheres overlap
+  const double d = largest_diameter(p);
   const Vec3 o = p.vec3("domain.origin"), L = p.vec3("domain.size");
   std::vector<Vec3> x;
   if (p.string("insertion.mode") == "lattice") {
@@ -330,7 +469,10 @@ void DemModule::initialize(State& state) {
                    planned - x.size(), planned);
   }
   const auto band = dem::height_bands(x);
-  for (std::size_t i = 0; i < x.size(); ++i) engine_->add(x[i], 0.5 * d, static_cast<double>(i), band[i]);
+  const auto type = assign_types(x.size(), type_share_, static_cast<std::uint64_t>(p.integer("insertion.seed")));
+  for (std::size_t i = 0; i < x.size(); ++i)
+    engine_->add(x[i], 0.5 * type_diameter_[static_cast<std::size_t>(type[i])], static_cast<double>(i), band[i],
+                 Vec3::Zero(), type[i]);
   engine_->prepare(dt_fraction_ * engine_->rayleigh_time());
 }
 
@@ -345,9 +487,7 @@ double DemModule::substep_bound(const State&) const {
 TimeStepBound DemModule::own_bound() const {
   TimeStepBound b;
   // before the first drop of rain there are no particles: the bound is that of a sphere
-  const double tr = engine_->particles().size() > 0
-                        ? engine_->rayleigh_time()
-                        : dem::rayleigh_time(0.5 * params_.real("particles.diameter"), engine_->settings().particle);
+  const double tr = engine_->particles().size() > 0 ? engine_->rayleigh_time() : types_rayleigh_time();
   if (!std::isfinite(tr)) return b;
   b.target = dt_fraction_ * tr;
   b.safe = dem::Engine::kMaxRayleighFraction * tr;
@@ -375,8 +515,10 @@ void DemModule::rain(double t_end) {
   const long have = static_cast<long>(engine_->particles().size());
   const long due = std::min(total, static_cast<long>(std::floor(p.real("insertion.rain_rate") * t_end))) - have;
   if (due <= 0) return;
-  const double d = p.real("particles.diameter"), r = 0.5 * d;
+  const double d = largest_diameter(p), r = 0.5 * d;  // placement room of the largest type
   const Vec3 o = p.vec3("domain.origin"), L = p.vec3("domain.size");
+  double share_sum = 0.0;
+  for (double x : type_share_) share_sum += x;
   const Vec3 lo = (p.has("insertion.region_lower") ? p.vec3("insertion.region_lower") : o) + Vec3::Constant(r);
   const Vec3 hi = (p.has("insertion.region_upper") ? p.vec3("insertion.region_upper") : Vec3(o + L)) - Vec3::Constant(r);
   const double z = p.real_or("insertion.rain_height", o[2] + L[2] - d);
@@ -401,7 +543,13 @@ void DemModule::rain(double t_end) {
       if (!free) continue;
       // band by arrival: first, second and last third of the rain
       const double band = std::min(2.0, std::floor(3.0 * static_cast<double>(id) / static_cast<double>(total)));
-      engine_->add(c, r, static_cast<double>(id), band, Vec3(0, 0, -p.real("insertion.rain_velocity")));
+      // the type: from the shares, by a stateless draw per sphere (restarts draw the same)
+      int type = 0;
+      for (double u = hash_uniform(seed, id, 1000003) * share_sum, acc = type_share_[0];
+           u >= acc && type + 1 < engine_->type_count();)
+        acc += type_share_[static_cast<std::size_t>(++type)];
+      engine_->add(c, 0.5 * type_diameter_[static_cast<std::size_t>(type)], static_cast<double>(id), band,
+                   Vec3(0, 0, -p.real("insertion.rain_velocity")), type);
       near.push_back(c);
       placed = true;
     }

@@ -43,7 +43,10 @@ class DemModule : public Module {
 
   std::unique_ptr<dem::Engine> engine_;
   CaseParameters params_;
-  double dt_fraction_;
+  double dt_fraction_ = 0.1;
+  std::vector<double> type_diameter_, type_share_;  // per particle type
+  /// The smallest Rayleigh time of the types (the bound before any sphere exists).
+  double types_rayleigh_time() const;
   bool raining_;
   bool sub_cycled_ = false;
   /// dt_fraction x the Rayleigh time (of a sphere of the case's size before any rain).

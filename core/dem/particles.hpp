@@ -14,6 +14,7 @@ struct ParticleArrays {
   std::vector<double> radius, mass, inertia;
   std::vector<double> id;    ///< stable identity (double: stored with the others)
   std::vector<double> band;  ///< initial height band: 0 bottom, 1 middle, 2 top
+  std::vector<double> type;  ///< particle type (material), 0 .. types - 1
   std::vector<double> contacts;  ///< contact count of the last force evaluation
   // Fluid coupling, set once per fluid step and held through its DEM sub-steps (not in
   // checkpoints: the coupling recomputes them from the fluid at the start of each step).
@@ -41,8 +42,8 @@ struct ParticleArrays {
   std::array<std::vector<double>*, 10> vector_arrays() {
     return {&x, &v, &w, &f, &t, &fluid_force, &fluid_velocity, &virtual_mass_force, &step_start_velocity, &fluid_spin};
   }
-  std::array<std::vector<double>*, 10> scalar_arrays() {
-    return {&radius, &mass, &inertia, &id, &band, &contacts, &drag_beta, &added_mass, &rotation_beta, &magnus_coefficient};
+  std::array<std::vector<double>*, 11> scalar_arrays() {
+    return {&radius, &mass, &inertia, &id, &band, &type, &contacts, &drag_beta, &added_mass, &rotation_beta, &magnus_coefficient};
   }
 };
 

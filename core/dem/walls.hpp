@@ -49,6 +49,18 @@ struct WallContact {
 /// point (r, w): Eberly's root of F(t) = (a r/(t + a^2))^2 + (b w/(t + b^2))^2 - 1 on
 /// (-b^2, 0], found by bisection (F is monotone there).
 inline void closest_on_ellipse(double a, double b, double r, double w, double& qr, double& qw) {
+  if (w <= 0.0) {
+    // on the axis of symmetry w = 0 the root degenerates (F has none when r is small):
+    // Eberly's closed form, the point below on the ellipse or the rim
+    const double r_rim = (a * a - b * b) / a;
+    if (r < r_rim) {
+      qr = a * a * r / (a * a - b * b);
+      qw = b * std::sqrt(std::max(0.0, 1.0 - (qr / a) * (qr / a)));
+    } else {
+      qr = a, qw = 0.0;
+    }
+    return;
+  }
   const auto F = [&](double t) {
     const double u = a * r / (t + a * a), v = b * w / (t + b * b);
     return u * u + v * v - 1.0;
@@ -88,7 +100,10 @@ inline bool wall_contact(const Wall& wl, const Vec3& x, double reach, WallContac
   if (wl.kind == Wall::Kind::elliptical_head) {
     const double dx = x[0] - wl.point[0], dy = x[1] - wl.point[1];
     const double r = std::sqrt(dx * dx + dy * dy), w = wl.point[2] - x[2];  // w: depth below the join
-    if (w < -reach) return false;  // above the head: the cylinder's part
+    // above the join: the cylinder's part. (Near the rim the head is vertical there, so
+    // the cylinder stands for it; near the axis the head lies a depth E below. Clamping
+    // such points onto the join plane once pushed a sphere sideways at 18 m/s.)
+    if (w < 0.0) return false;
     const double a = wl.radius, b = wl.head_height;
     const double rr = std::min(r, a), ww = std::max(w, 0.0);
     double qr, qw;

@@ -30,11 +30,12 @@ EngineSettings settings(double e, double mu, double mu_r, RollingModel rm) {
   return s;
 }
 
-// Sphere onto the floor at 1 m/s: rebound ratio and steps in contact.
-void wall_impact(double e, double frac, double& measured, long& steps) {
+// Sphere onto the floor at 1 m/s from `gap` above it (the phase at which the contact
+// starts within a step): rebound ratio and steps in contact.
+void wall_impact(double e, double frac, double& measured, long& steps, double gap = 1e-7) {
   Engine eng(settings(e, 0.0, 0.0, RollingModel::none));
   eng.add_wall(Wall{});
-  eng.add(Vec3(0, 0, kR * 1.0001), kR, 0, 0, Vec3(0, 0, -1.0));
+  eng.add(Vec3(0, 0, kR + gap), kR, 0, 0, Vec3(0, 0, -1.0));
   const double dt = frac * eng.rayleigh_time();
   eng.prepare(dt);
   steps = 0;
@@ -189,15 +190,24 @@ int main(int argc, char** argv) {
   }
   std::printf("Sphere (d = 2 mm, E = 1e7 Pa, nu = 0.25, rho = 2500) onto a wall (E = 7e10 Pa, nu = 0.3) "
               "at 1 m/s, no friction. Rebound speed / impact speed against the input restitution, by time step "
-              "(fraction of the Rayleigh time; the default is %.2f):\n\n",
-              Engine::kDefaultRayleighFraction);
-  std::printf("| e input | dt / T_R | steps in contact | e measured | error |\n|---|---|---|---|---|\n");
+              "(fraction of the Rayleigh time; the default is %.2f, %.2f below e = %.1f). The error is the range "
+              "over 40 phases at which the contact starts within a step (starting gaps spread over one step of "
+              "travel):\n\n",
+              Engine::kDefaultRayleighFraction, Engine::kLowRestitutionFraction, Engine::kLowRestitution);
+  std::printf("| e input | dt / T_R | steps in contact | error range over phases |\n|---|---|---|---|\n");
   for (double e : {0.2, 0.5, 0.9})
     for (double f : {0.05, 0.1, 0.2, 0.4}) {
-      double m;
+      double m, lo = 1e300, hi = -1e300;
       long steps;
       wall_impact(e, f, m, steps);
-      std::printf("| %.1f | %.2f | %ld | %.4f | %+.2f %% |\n", e, f, steps, m, 100.0 * (m - e) / e);
+      const double dt = f * rayleigh_time(kR, settings(e, 0.0, 0.0, RollingModel::none).particle);
+      for (int k = 0; k < 40; ++k) {
+        long st;
+        wall_impact(e, f, m, st, 1e-9 + dt * 1.0 * k / 40.0);
+        lo = std::min(lo, (m - e) / e);
+        hi = std::max(hi, (m - e) / e);
+      }
+      std::printf("| %.1f | %.2f | %ld | %+.2f to %+.2f %% |\n", e, f, steps, 100.0 * lo, 100.0 * hi);
     }
 
   std::printf("\nAnalytic references at the default step:\n\n| test | model | analytic | measured | error |\n|---|---|---|---|---|\n");
