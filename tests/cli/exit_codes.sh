@@ -17,8 +17,8 @@ expect() {  # expect CODE PATTERN -- command...
 sed 's/radius = 0.15/radius = "15 kg"/' "$src/cases/validation/deformation-sphere.toml" > "$work/bad-unit.toml"
 sed 's/^cells = .*/cells = [48, 48]/' "$src/cases/validation/deformation-sphere.toml" > "$work/bad-type.toml"
 expect 0 "is valid" -- "$demvof" validate "$src/cases/validation/deformation-sphere.toml"
-expect 2 "bad-unit.toml:24: key 'interface.radius': wrong unit 'kg'" -- "$demvof" validate "$work/bad-unit.toml"
-expect 2 "bad-type.toml:12: key 'domain.cells': expects an array of 3 integers" -- "$demvof" run "$work/bad-type.toml" --out "$work/o1"
+expect 2 "bad-unit.toml:21: key 'interface.radius': wrong unit 'kg'" -- "$demvof" validate "$work/bad-unit.toml"
+expect 2 "bad-type.toml:9: key 'domain.cells': expects an array of 3 integers" -- "$demvof" run "$work/bad-type.toml" --out "$work/o1"
 expect 2 "command line --set: key 'vof.cfl': value 2 is out of range" -- "$demvof" run "$src/cases/validation/deformation-sphere.toml" --set vof.cfl=2 --out "$work/o2"
 expect 2 "unknown key (did you mean 'time.end'?)" -- "$demvof" validate "$src/cases/validation/deformation-sphere.toml" --set time.edn=1
 expect 3 "time.dt_fixed = 0.1 s is above the stable bound" -- "$demvof" run "$src/cases/validation/deformation-sphere.toml" --set time.dt_fixed=0.1 --out "$work/o3"

@@ -6,10 +6,10 @@ gui=$1; src=$2; out=$3
 mkdir -p "$out"
 export QT_QPA_PLATFORM=offscreen
 "$gui" "$src/cases/demo.toml" --screenshot "$out/gui-valid.png" > "$out/valid.txt" 2>/dev/null; rc=$?
-[[ $rc -eq 0 ]] && grep -q "valid: 48 x 48 x 48 cells" "$out/valid.txt" || { echo "FAIL: valid case: exit $rc, $(cat "$out/valid.txt")"; exit 1; }
-sed 's/radius = 0.15/radius = 0.75/' "$src/cases/demo.toml" > "$out/broken.toml"
+[[ $rc -eq 0 ]] && grep -q "valid: 32 x 32 x 42 cells" "$out/valid.txt" || { echo "FAIL: valid case: exit $rc, $(cat "$out/valid.txt")"; exit 1; }
+sed 's/^count = 3000/count = 0/' "$src/cases/demo.toml" > "$out/broken.toml"
 "$gui" "$out/broken.toml" --screenshot "$out/gui-error.png" > "$out/error.txt" 2>/dev/null; rc=$?
-[[ $rc -eq 2 ]] && grep -q "broken.toml:24: key 'interface.radius': the sphere" "$out/error.txt" ||
+[[ $rc -eq 2 ]] && grep -q "broken.toml:72: key 'insertion.count': value 0 is out of range" "$out/error.txt" ||
   { echo "FAIL: broken case: exit $rc, $(cat "$out/error.txt")"; exit 1; }
 for f in gui-valid.png gui-error.png; do
   size=$(stat -c %s "$out/$f"); (( size > 20000 )) || { echo "FAIL: $f is $size bytes (blank?)"; exit 1; }
