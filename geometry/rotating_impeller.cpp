@@ -17,8 +17,7 @@ constexpr double kPi = 3.14159265358979323846;
 }
 
 RotatingImpeller::RotatingImpeller(const CaseParameters& p) : params_(p) {
-  const double n = p.real("geometry.speed");
-  omega_ = p.string("geometry.rotation") == "anticlockwise" ? n : -n;
+  omega_ = signed_speed(p, "geometry.speed");
   rho_l_ = p.real("fluid.liquid_density");
   rho_g_ = p.real("fluid.gas_density");
 }

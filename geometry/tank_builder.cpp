@@ -51,6 +51,11 @@ double diameter_about_axis(const Mesh& m, const Vec3& axis) {
 
 }  // namespace
 
+double signed_speed(const CaseParameters& p, const char* speed_key) {
+  const double n = p.real(speed_key);
+  return p.string("geometry.rotation") == "anticlockwise" ? n : -n;
+}
+
 TankParts build_tank(const CaseParameters& p, const Grid& g) {
   TankParts t;
   t.vessel.diameter = p.real("geometry.diameter");

@@ -23,6 +23,10 @@ struct TankParts {
 /// Build the parts of the case (geometry.vessel must not be "none").
 TankParts build_tank(const CaseParameters& p, const Grid& g);
 
+/// A speed key (geometry.speed, geometry.vessel_speed) as an angular velocity about +z:
+/// positive for geometry.rotation = "anticlockwise" (seen from above).
+double signed_speed(const CaseParameters& p, const char* speed_key);
+
 /// Cell solid fractions and face open fractions of everything solid: the outside of the
 /// vessel, the baffles, the shaft and the impeller (in its initial position). Thin
 /// parts keep their blocking effect (VoxelOptions::seal_centre_line).

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "common/timer.hpp"
+#include "dem/dem_module.hpp"
 #include "geometry/particle_walls.hpp"
 #include "geometry/surface_view.hpp"
 #include "fluid/fluid_boundary.hpp"
@@ -15,14 +16,14 @@
 namespace demvof::geometry {
 
 TankGeometry::TankGeometry(const CaseParameters& p)
-    : params_(p), vessel_omega_(p.string("geometry.rotation") == "anticlockwise" ? p.real("geometry.vessel_speed") : -p.real("geometry.vessel_speed")) {}
+    : params_(p), vessel_omega_(signed_speed(p, "geometry.vessel_speed")) {}
 
 std::string TankGeometry::description() const {
   std::ostringstream s;
   s << describe(parts_);
   if (vessel_omega_ != 0.0) s << "; the vessel turns at " << vessel_omega_ * 60.0 / (2.0 * 3.14159265358979323846) << " rpm (moving walls)";
   if (particle_walls_ > 0)
-    s << "; " << particle_walls_ << " particle walls (distance fields at " << params_.real_or("walls.distance_spacing", 0.25 * params_.real("particles.diameter")) * 1e3
+    s << "; " << particle_walls_ << " particle walls (distance fields at " << particle_wall_spacing_ * 1e3
       << " mm, " << static_cast<double>(particle_wall_bytes_) / 1048576.0 << " MiB, built in " << particle_wall_seconds_ << " s)";
   return s.str();
 }
@@ -62,14 +63,11 @@ void TankGeometry::setup(State& state) {
 
 void TankGeometry::add_particle_walls(State& state) {
   const auto t0 = Clock::now();
-  double d = params_.real("particles.diameter");  // the largest type's, for the reach
-  if (params_.has("particles.type_diameter"))
-    for (double x : params_.real_list("particles.type_diameter")) d = std::max(d, x);
+  const double d = DemModule::largest_diameter(params_);  // the largest type's, for the reach
   ParticleWallOptions o;
-  o.spacing = params_.real_or("walls.distance_spacing", 0.25 * d);
+  o.spacing = particle_wall_spacing_ = params_.real_or("walls.distance_spacing", 0.25 * d);
   o.band = std::max(d, 4.0 * o.spacing);  // a particle's reach (its radius) and the interpolation's
-  const double n = params_.real("geometry.speed");
-  o.impeller_omega = params_.string("geometry.rotation") == "anticlockwise" ? n : -n;
+  o.impeller_omega = signed_speed(params_, "geometry.speed");
   o.vessel_omega = vessel_omega_;
   auto walls = tank_particle_walls(parts_, o);
   particle_walls_ = walls.size();

@@ -43,7 +43,7 @@ class TankGeometry : public Module {
   double voxelise_seconds_ = 0.0;
   /// the parts as particle walls (a coupled or particle case): their count, memory and build time
   std::size_t particle_walls_ = 0, particle_wall_bytes_ = 0;
-  double particle_wall_seconds_ = 0.0;
+  double particle_wall_seconds_ = 0.0, particle_wall_spacing_ = 0.0;
   void add_particle_walls(State& state);
   double vessel_omega_ = 0.0;  // rad/s, positive anticlockwise seen from above
   void classify(const Grid& g);

@@ -38,11 +38,6 @@ std::vector<double> type_diameters(const CaseParameters& p) {
   return per_type(p, "particles.type_diameter", p.real("particles.diameter"));
 }
 
-double largest_diameter(const CaseParameters& p) {
-  const auto d = type_diameters(p);
-  return *std::max_element(d.begin(), d.end());
-}
-
 /// Exact counts per type from the shares (largest remainder), in an order shuffled by
 /// the seed, so that every type is spread over the whole insertion.
 std::vector<int> assign_types(std::size_t count, const std::vector<double>& share, std::uint64_t seed) {
@@ -269,6 +264,11 @@ void DemModule::register_keys(Schema& s) {
       p.fail("walls.head", "an elliptical head needs the vessel: set walls.cylinder = true");
     }
   });
+}
+
+double DemModule::largest_diameter(const CaseParameters& p) {
+  const auto d = type_diameters(p);
+  return *std::max_element(d.begin(), d.end());
 }
 
 DemModule::DemModule(const CaseParameters& p)

@@ -13,6 +13,9 @@ namespace demvof {
 class DemModule : public Module {
  public:
   static void register_keys(Schema& schema);
+  /// The largest particle diameter of the case (over its types): what insertion lays out
+  /// and walls must reach.
+  static double largest_diameter(const CaseParameters& p);
   explicit DemModule(const CaseParameters& p);
 
   std::string name() const override { return "dem"; }

@@ -29,16 +29,12 @@ void DistanceField::set_far_inside(int bi, int bj, int bk) {
 
 double DistanceField::clearance(const Vec3& x) const {
   int i0[3];
-  for (int d = 0; d < 3; ++d) {
-    const double q = (x[d] - origin_[d]) / h_;
-    if (!(q >= 0.0) || q > n_[d] - 1) return band_;
-    i0[d] = std::min(static_cast<int>(q), n_[d] - 2);
-  }
-  const std::int32_t slot = index_[static_cast<std::size_t>(block_of(i0[0] / B, i0[1] / B, i0[2] / B))];
+  double f[3];
+  const std::int32_t slot = locate(x, i0, f);
   if (slot == kFarInside) return -band_;
   double dist;
   Vec3 grad;
-  return slot >= 0 && sample(x, dist, grad) ? dist : band_;
+  return slot >= 0 && interpolate(i0, f, dist, grad) ? dist : band_;
 }
 
 void DistanceField::set(int i, int j, int k, double distance) {
@@ -55,17 +51,24 @@ double DistanceField::value(int i, int j, int k) const {
   return values_[static_cast<std::size_t>(slot) * B * B * B + static_cast<std::size_t>(i % B + B * (j % B + B * (k % B)))];
 }
 
-bool DistanceField::sample(const Vec3& x, double& distance, Vec3& gradient) const {
-  int i0[3];
-  double f[3];
+std::int32_t DistanceField::locate(const Vec3& x, int* i0, double* f) const {
   for (int d = 0; d < 3; ++d) {
     const double q = (x[d] - origin_[d]) / h_;
-    if (!(q >= 0.0) || q > n_[d] - 1) return false;  // also NaN
+    if (!(q >= 0.0) || q > n_[d] - 1) return kFarOutside;  // also NaN
     i0[d] = std::min(static_cast<int>(q), n_[d] - 2);
     f[d] = q - i0[d];
   }
+  return index_[static_cast<std::size_t>(block_of(i0[0] / B, i0[1] / B, i0[2] / B))];
+}
+
+bool DistanceField::sample(const Vec3& x, double& distance, Vec3& gradient) const {
+  int i0[3];
+  double f[3];
   // the cell's own block decides: a far block holds no surface within the band
-  if (index_[static_cast<std::size_t>(block_of(i0[0] / B, i0[1] / B, i0[2] / B))] < 0) return false;
+  return locate(x, i0, f) >= 0 && interpolate(i0, f, distance, gradient);
+}
+
+bool DistanceField::interpolate(const int* i0, const double* f, double& distance, Vec3& gradient) const {
   double c[2][2][2];
   for (int a = 0; a < 2; ++a)
     for (int b = 0; b < 2; ++b)

@@ -54,6 +54,11 @@ class DistanceField {
 
  private:
   long block_of(int bi, int bj, int bk) const { return bi + nb_[0] * (bj + long(nb_[1]) * bk); }
+  /// The lattice cell holding x (lower corner i0, fractions f) and its block's slot, or
+  /// kFarOutside off the lattice.
+  std::int32_t locate(const Vec3& x, int* i0, double* f) const;
+  /// Trilinear value and gradient in cell i0 at fractions f; false at or beyond the band.
+  bool interpolate(const int* i0, const double* f, double& distance, Vec3& gradient) const;
 
   Vec3 origin_ = Vec3::Zero();
   double h_ = 1.0, band_ = 0.0;

@@ -45,12 +45,20 @@ struct WallContact {
   Vec3 velocity;    ///< wall surface velocity at the contact point
 };
 
+/// A point in a distance-field wall's own frame: turned back by the wall's angle about
+/// its vertical axis.
+inline Vec3 field_frame(const Wall& wl, const Vec3& x) {
+  const double co = wl.cos_angle, si = wl.sin_angle;
+  const double dx = x[0] - wl.point[0], dy = x[1] - wl.point[1];
+  return Vec3(wl.point[0] + co * dx + si * dy, wl.point[1] - si * dx + co * dy, x[2]);
+}
+
 /// Closest point of the ellipse (r/a)^2 + (w/b)^2 = 1 (r, w >= 0, b <= a) to the inside
 /// point (r, w): Eberly's root of F(t) = (a r/(t + a^2))^2 + (b w/(t + b^2))^2 - 1 on
 /// (-b^2, 0], found by bisection (F is monotone there).
 inline void closest_on_ellipse(double a, double b, double r, double w, double& qr, double& qw) {
   if (w <= 0.0) {
-    // on the axis of symmetry w = 0 the root degenerates (F has none when r is small):
+    // on the join plane w = 0 the root degenerates (F has none when r is small):
     // Eberly's closed form, the point below on the ellipse or the rim
     const double r_rim = (a * a - b * b) / a;
     if (r < r_rim) {
@@ -66,7 +74,6 @@ inline void closest_on_ellipse(double a, double b, double r, double w, double& q
     return u * u + v * v - 1.0;
   };
   double lo = -b * b + 1e-14 * b * b, hi = 0.0;
-  if (w <= 0.0) lo = std::max(lo, -a * a);
   for (int it = 0; it < 100 && hi - lo > 1e-16 * a * a; ++it) {
     const double mid = 0.5 * (lo + hi);
     (F(mid) > 0.0 ? lo : hi) = mid;
@@ -74,24 +81,20 @@ inline void closest_on_ellipse(double a, double b, double r, double w, double& q
   const double t = 0.5 * (lo + hi);
   qr = a * a * r / (t + a * a);
   qw = b * b * w / (t + b * b);
-  if (w <= 0.0 && r * a / (a * a - b * b) > 1.0) qr = a, qw = 0.0;  // at the rim
 }
 
 /// Contact geometry of a sphere centred at x; false when the wall is farther than `reach`.
 inline bool wall_contact(const Wall& wl, const Vec3& x, double reach, WallContact& c) {
   if (wl.kind == Wall::Kind::distance_field) {
-    // into the field's frame: the point turned back by the wall's angle
-    const double co = wl.cos_angle, si = wl.sin_angle;
-    const double dx = x[0] - wl.point[0], dy = x[1] - wl.point[1];
-    const Vec3 q(wl.point[0] + co * dx + si * dy, wl.point[1] - si * dx + co * dy, x[2]);
     double dist;
     Vec3 grad;
-    if (!wl.field->sample(q, dist, grad) || dist > reach) return false;
+    if (!wl.field->sample(field_frame(wl, x), dist, grad) || dist > reach) return false;
     const double gn = grad.norm();
     if (!(gn > 0.0)) return false;  // on a ridge of the distance (no direction): let it pass
     grad /= gn;
     c.gap = dist;
-    c.normal = Vec3(co * grad[0] - si * grad[1], si * grad[0] + co * grad[1], grad[2]);
+    // the frame's normal turned forward again
+    c.normal = Vec3(wl.cos_angle * grad[0] - wl.sin_angle * grad[1], wl.sin_angle * grad[0] + wl.cos_angle * grad[1], grad[2]);
     // surface velocity omega z x (contact point - axis)
     const double px = x[0] - dist * c.normal[0] - wl.point[0], py = x[1] - dist * c.normal[1] - wl.point[1];
     c.velocity = wl.velocity + Vec3(-wl.omega * py, wl.omega * px, 0.0);
@@ -105,10 +108,10 @@ inline bool wall_contact(const Wall& wl, const Vec3& x, double reach, WallContac
     // such points onto the join plane once pushed a sphere sideways at 18 m/s.)
     if (w < 0.0) return false;
     const double a = wl.radius, b = wl.head_height;
-    const double rr = std::min(r, a), ww = std::max(w, 0.0);
+    const double rr = std::min(r, a);
     double qr, qw;
-    closest_on_ellipse(a, b, rr, ww, qr, qw);
-    const double er = rr - qr, ew = ww - qw;  // from the surface point into the vessel
+    closest_on_ellipse(a, b, rr, w, qr, qw);
+    const double er = rr - qr, ew = w - qw;  // from the surface point into the vessel
     const double dist = std::sqrt(er * er + ew * ew);
     if (dist > reach) return false;
     c.gap = dist;
@@ -145,11 +148,7 @@ inline bool wall_contact(const Wall& wl, const Vec3& x, double reach, WallContac
 /// Distance from x to the wall's surface on the particles' side (negative inside the
 /// solid); large where the wall is far. For placing particles: clear when >= radius.
 inline double wall_clearance(const Wall& wl, const Vec3& x) {
-  if (wl.kind == Wall::Kind::distance_field) {
-    const double co = wl.cos_angle, si = wl.sin_angle;
-    const double dx = x[0] - wl.point[0], dy = x[1] - wl.point[1];
-    return wl.field->clearance(Vec3(wl.point[0] + co * dx + si * dy, wl.point[1] - si * dx + co * dy, x[2]));
-  }
+  if (wl.kind == Wall::Kind::distance_field) return wl.field->clearance(field_frame(wl, x));
   WallContact c;
   return wall_contact(wl, x, 1e300, c) ? c.gap : 1e300;
 }
