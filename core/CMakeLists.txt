@@ -32,6 +32,7 @@ add_library(demvof_core STATIC
   coupling/porosity_kernel.cpp
   coupling/interpolation.cpp
   coupling/coupling_module.cpp
+  coupling/self_induced_velocity.cpp
   turbulence/wall_layout.cpp
   turbulence/cell_transport.cpp
   turbulence/realizability.cpp

@@ -19,6 +19,7 @@ add_executable(demvof_tests
   test_tank_parts.cpp
   test_voxelize.cpp
   test_drag_models.cpp
+  test_self_induced_velocity.cpp
   test_porosity_kernel.cpp
   test_coupling.cpp
   test_tank_geometry.cpp

@@ -100,10 +100,37 @@ TEST(Coupling, TheDragMovesTheLiquidOnlyWhenTwoWay) {
   EXPECT_NEAR(rise[0], rise[1], 0.02 * kParticleVolume / kArea);
 }
 
+TEST(Coupling, NeutrallyBuoyantParticlesAtRestLeaveStillWaterStill) {
+  // 8 spheres of the water's density at rest in a closed box of still water, two-way:
+  // gravity on each is balanced by the pressure force, so nothing may move. The implicit
+  // drag must damp the pressure correction as it damps the step's gravity: when it damped
+  // gravity alone, the projection still removed the full hydrostatic gradient, and every
+  // drag face got an upward kick g dt chi / (1 + chi) per step (chi = dt B / (eps rho));
+  // here that drove the liquid up through the spheres at 7e-4 m/s within 0.02 s. And the
+  // pressure must be hydrostatic from t = 0: with p = 0 before the first projection the
+  // spheres had no buoyancy through the first step and were still sinking at 1.6e-5 m/s.
+  const std::string text = test::read_file(std::string(DEMVOF_SOURCE_DIR) + "/cases/validation/sedimentation-re0.2.toml");
+  auto sim = make_simulation(test::parse(text, {"interface.level=0.008", "particles.density=1000",
+                                                "insertion.lattice_count=[2,2,2]", "insertion.lattice_spacing=0.001",
+                                                "insertion.lattice_origin=[0.0015,0.0015,0.003]", "coupling.drag=\"stokes\"",
+                                                "time.end=0.02", "output.interval=0.02"}),
+                             test::scratch_dir("neutral"));
+  sim->start("");
+  ASSERT_EQ(sim->run().status, RunStatus::completed);
+  const Diagnostics d = test::diagnostics_of(*sim);
+  const double uf = test::diag(d, "particles_fluid_uz"), vp = test::diag(d, "particles_mean_vz");
+  std::printf("[ neutral  ] after 0.02 s: liquid at the spheres %.2e m/s, spheres %.2e m/s\n", uf, vp);
+  // measured 1e-13 m/s: the pressure solver's round-off
+  EXPECT_LT(std::abs(uf), 1e-9);
+  EXPECT_LT(std::abs(vp), 1e-9);
+}
+
 TEST(Coupling, ACoupledRunRestartsBitForBit) {
   // plain; with the virtual mass, whose du_f/dt needs the last step's velocity; with the
-  // Basset force, whose history lives in the DEM's checkpoint
-  for (const std::string option : {"coupling.virtual_mass=false", "coupling.virtual_mass=true", "coupling.basset=true"}) {
+  // Basset force, whose history lives in the DEM's checkpoint; with the self-induced-
+  // velocity correction, whose modes do too
+  for (const std::string option : {"coupling.virtual_mass=false", "coupling.virtual_mass=true", "coupling.basset=true",
+                                   "coupling.self_induced_correction=true"}) {
     const std::string tag = std::to_string(std::hash<std::string>{}(option) % 1000);
     const std::string a = test::scratch_dir("a" + tag), b = test::scratch_dir("b" + tag);
     const std::string text = entry_case("two_way", 0.2);
@@ -150,6 +177,15 @@ TEST(Coupling, ARestartWithAnotherBassetKernelIsRefusedByName) {
   // the same kernel restarts
   auto sim = make_simulation(test::parse(text, {"coupling.basset=true", "time.max_steps=3"}), test::scratch_dir("basset-restart-c"));
   EXPECT_NO_THROW(sim->start(dir + "/checkpoint.h5"));
+  // and the self-induced-velocity state is checked the same way
+  auto other = make_simulation(test::parse(text, {"coupling.basset=true", "coupling.self_induced_correction=true"}),
+                               test::scratch_dir("basset-restart-d"));
+  try {
+    other->start(dir + "/checkpoint.h5");
+    ADD_FAILURE() << "restart accepted with the self-induced correction switched on";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("coupling.self_induced_correction"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Coupling, RsdOfParticlesAllInOneRegionIsSqrt27) {
@@ -212,6 +248,46 @@ TEST(Coupling, ALightSphereRisesAtTheSchillerNaumannSpeedWithEitherBuoyancyForm)
     const double w = test::diag(test::diagnostics_of(*sim), "particles_mean_vz");
     std::printf("[ rise     ] %s: %.4e m/s, Schiller-Naumann %.4e m/s (%+.2f %%)\n", form, w, lo, 100 * (w / lo - 1));
     EXPECT_NEAR(w / lo, 1.0, 0.03) << form;
+  }
+}
+
+TEST(Coupling, TheSelfInducedVelocityCorrectionGivesTheStokesSettlingSpeedAtAnyCellSize) {
+  // A glass sphere (2500 kg/m^3) settles from rest through the still water of a closed
+  // 4 x 4 x 8 mm box (h = 0.25 mm), two-way, Stokes drag, at cell / diameter 1.25, 2.5 and
+  // 5 (d = 0.2, 0.1, 0.05 mm; mu = 8e-3, 2e-3, 2e-3 Pa s, so Re_p < 0.25). The drag it
+  // returns moves the water where it is, and it reads that as fluid velocity: without the
+  // correction it settles 28, 16 and 8 % faster than Stokes's (rho_p - rho_f) g d^2 /
+  // (18 mu) (measured). With it, the speed over the last 30 % of 0.6 s (after 20 to 80
+  // diffusion times of the kernel) is within 1.6 % of Stokes's at every size; the model's
+  // three constants were fitted to these runs and Re 1 and 11 ones, which scatter by 2.2 %
+  // about it (docs/validation.md), hence the limit of 2.5 %.
+  const std::string text = test::read_file(std::string(DEMVOF_SOURCE_DIR) + "/cases/validation/sedimentation-re0.2.toml");
+  const double sizes[3][2] = {{2e-4, 8e-3}, {1e-4, 2e-3}, {5e-5, 2e-3}};  // d, mu
+  for (const auto& [d, mu] : sizes) {
+    const double vt = 1500.0 * 9.81 * d * d / (18.0 * mu);
+    double speed[2] = {0.0, 0.0};
+    for (int on = 0; on < 2; ++on) {
+      auto sim = make_simulation(
+          test::parse(text, {"interface.level=0.008", "insertion.lattice_origin=[0.002,0.002,0.0065]",
+                             "particles.diameter=" + std::to_string(d), "fluid.liquid_viscosity=" + std::to_string(mu),
+                             "coupling.drag=\"stokes\"", "time.end=0.6", "output.interval=0.6",
+                             std::string("coupling.self_induced_correction=") + (on ? "true" : "false")}),
+          test::scratch_dir("self-induced"));
+      sim->start("");
+      double sum = 0.0;
+      int n = 0;
+      while (sim->state().time < 0.6 - 1e-12) {
+        sim->advance_one_step();
+        if (sim->state().time < 0.42) continue;
+        sum += -test::diag(test::diagnostics_of(*sim), "particles_mean_vz");
+        ++n;
+      }
+      speed[on] = sum / n;
+    }
+    std::printf("[ self-ind ] cell / diameter %.2f: Stokes %.4e m/s; uncorrected %+.2f %%, corrected %+.2f %%\n", 2.5e-4 / d,
+                vt, 100 * (speed[0] / vt - 1), 100 * (speed[1] / vt - 1));
+    EXPECT_NEAR(speed[1] / vt, 1.0, 0.025) << "d = " << d;
+    EXPECT_GT(speed[0] / vt, 1.05) << "d = " << d;  // the disturbance it removes
   }
 }
 

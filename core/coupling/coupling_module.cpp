@@ -9,6 +9,7 @@
 #include "common/error.hpp"
 #include "coupling/interpolation.hpp"
 #include "coupling/lift_models.hpp"
+#include "coupling/self_induced_velocity.hpp"
 #include "dem/dem_module.hpp"
 #include "fluid/two_phase_flow.hpp"
 
@@ -114,6 +115,17 @@ void FluidParticleCoupling::register_keys(Schema& s) {
     if (p.boolean("coupling.stress_force") && !p.boolean("fluid.viscous"))
       p.fail("coupling.stress_force", "the stress force needs the fluid's viscous stresses (fluid.viscous = true)");
   });
+  s.add({.key = "coupling.self_induced_correction", .type = ValueType::boolean,
+         .description = "Two-way: remove the particle's own disturbance from the fluid velocity it reads (the drag it "
+                        "returned, spread by the kernel, moves the fluid where it is): an unsteady Oseen Stokeslet of the "
+                        "kernel's calibrated width driven by the particle's force history (docs/theory.md); without it a "
+                        "sphere settling at cell / diameter 2.5 reads 17 % of its slip as fluid velocity",
+         .default_value = Value{false}});
+  s.add_check([](const CaseParameters& p) {
+    if (p.boolean("coupling.self_induced_correction") && p.string("coupling.model") != "two_way")
+      p.fail("coupling.self_induced_correction",
+             "a particle disturbs the fluid it reads only when its drag returns to it (coupling.model = \"two_way\")");
+  });
   s.add({.key = "coupling.min_porosity", .type = ValueType::real,
          .description = "Lower bound of eps; cells where the particles would leave less are clipped to it, with a "
                         "warning and the count in `porosity_clipped_cells`",
@@ -146,6 +158,7 @@ FluidParticleCoupling::FluidParticleCoupling(const CaseParameters& p, DemModule&
       saffman_(p.boolean("coupling.saffman")),
       basset_(p.boolean("coupling.basset")),
       capillary_(p.boolean("coupling.capillary")),
+      self_induced_(p.boolean("coupling.self_induced_correction")),
       case_file_(p.file()),
       basset_window_(p.real("coupling.basset_window")),
       previous_time_(std::numeric_limits<double>::quiet_NaN()),
@@ -186,6 +199,10 @@ std::string FluidParticleCoupling::description() const {
   if (stress_force_) s << ", viscous and Reynolds stress force";
   if (saffman_) s << ", Saffman-Mei shear lift";
   if (capillary_) s << ", capillary force";
+  if (self_induced_)
+    s << ", self-induced velocity removed (" << self_induced_kernel_.modes() << " modes; Gaussian width sigma^2 = "
+      << coupling::SelfInducedCalibration::grid << " h^2 + " << coupling::SelfInducedCalibration::ball
+      << " x the kernel's spread^2; Oseen " << coupling::SelfInducedCalibration::oseen << ")";
   if (basset_) {
     const auto* h = dem_.engine().basset();
     if (h)
@@ -228,6 +245,12 @@ void FluidParticleCoupling::setup(State& state) {
     auto kernel = dem::InverseSqrtKernel::fit(basset_t_min_, basset_window_);
     basset_error_ = kernel.max_relative_error(basset_t_min_, basset_window_);
     dem_.engine().enable_basset(std::move(kernel));
+  }
+  if (self_induced_) {
+    self_induced_kernel_ = coupling::SelfInducedKernel::fit();
+    auto& p = dem_.engine().particles();
+    p.self_induced_stride = coupling::self_induced_stride(self_induced_kernel_);
+    p.self_induced.assign(p.self_induced_stride * p.size(), 0.0);
   }
 }
 
@@ -310,7 +333,16 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
     const Vec3 x = load3(p.x, i), v = load3(p.v, i);
     const double r = p.radius[i], vp = 4.0 / 3.0 * kPi * r * r * r;
     const double a = std::clamp(coupling::interpolate_cell(g, alpha, x), 0.0, 1.0);
-    const Vec3 uf = coupling::interpolate_velocity(g, ux, uy, uz, x);
+    const Vec3 u_seen = coupling::interpolate_velocity(g, ux, uy, uz, x);
+    Vec3 uf = u_seen;  // what the slip is taken against
+    if (self_induced_) {
+      // the particle's own disturbance, kept from its force history, is not the fluid's
+      double* si = &p.self_induced[p.self_induced_stride * i];
+      const double mu = props_.mu(a), sigma = coupling::self_induced_width(kernel_, r, g.h());
+      si[0] = 1.0 / (6.0 * std::pow(kPi, 1.5) * mu * sigma);
+      si[1] = mu / props_.rho(a);
+      uf -= coupling::self_induced_velocity(self_induced_kernel_, si);
+    }
     double beta = 0.0;
     if (drag_on_) {
       const coupling::DragInput in{props_.rho(a), props_.mu(a), 2.0 * r,
@@ -329,7 +361,7 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
     if (virtual_mass_) {
       ma = vm_coefficient_ * props_.rho(a) * vp;
       Vec3 du = Vec3::Zero();  // Du_f/Dt = du/dt + (u . grad) u
-      if (have_rate) du = (uf - coupling::interpolate_velocity(g, *previous[0], *previous[1], *previous[2], x)) / rate_dt;
+      if (have_rate) du = (u_seen - coupling::interpolate_velocity(g, *previous[0], *previous[1], *previous[2], x)) / rate_dt;
       for (int c = 0; c < 3; ++c) du[c] += uf.dot(grad_u[static_cast<std::size_t>(c)]);
       fvm = ma * du;
     }
@@ -408,6 +440,7 @@ void FluidParticleCoupling::feedback(State& state, double dt) {
   reaction_.resize(3 * p.size());
   for (std::size_t i = 0; i < p.size(); ++i)
     for (int c = 0; c < 3; ++c) reaction_[3 * i + c] = p.drag_beta[i] * p.v[3 * i + c];
+  if (self_induced_) advance_self_induced(state, dt);
   if (basset_ && dt > 0.0)
     // the fluid takes -F_B, the Basset force's mean over this step
     for (std::size_t c = 0; c < reaction_.size(); ++c) reaction_[c] -= p.history_impulse[c] / dt;
@@ -426,6 +459,27 @@ void FluidParticleCoupling::feedback(State& state, double dt) {
   for (int d = 0; d < 3; ++d) {
     cells_to_faces(g, force_cells_[static_cast<std::size_t>(d)], state.fields.get(TwoPhaseFlow::particle_force_name(d)), d);
     cells_to_faces(g, beta_cells_, state.fields.get(TwoPhaseFlow::particle_drag_name(d)), d);
+  }
+}
+
+void FluidParticleCoupling::advance_self_induced(const State& state, double dt) {
+  // The fluid relaxes towards v_p + u_self, so that the force where the particle is,
+  // beta (v_p + u_self - u_seen), is the reaction beta (v_p - u_undisturbed) to its drag;
+  // then each particle's disturbance advances under that force over the step.
+  auto& p = dem_.engine().particles();
+  const std::size_t m = p.self_induced_stride;
+  const double h = state.grid.h();
+  const long n = static_cast<long>(p.size());
+#pragma omp parallel for schedule(static)
+  for (long ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    double* si = &p.self_induced[m * i];
+    const Vec3 us = coupling::self_induced_velocity(self_induced_kernel_, si);
+    const Vec3 v = load3(p.v, i), slip = v - load3(p.fluid_velocity, i);
+    for (int c = 0; c < 3; ++c) reaction_[3 * i + c] += p.drag_beta[i] * us[c];
+    if (dt > 0.0)
+      coupling::advance_self_induced(self_induced_kernel_, coupling::self_induced_width(kernel_, p.radius[i], h), si,
+                                     p.drag_beta[i] * slip, slip.norm(), dt);
   }
 }
 
@@ -458,7 +512,7 @@ void FluidParticleCoupling::diagnostics(const State& state, Diagnostics& out) co
   const Grid& g = state.grid;
   const auto& p = dem_.engine().particles();
   const auto& alpha = state.fields.get("alpha");
-  double v_total = 0.0, v_wet = 0.0;
+  double v_total = 0.0, v_wet = 0.0, uf[3] = {0, 0, 0};
   long below = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double r = p.radius[i], vp = 4.0 / 3.0 * kPi * r * r * r;
@@ -466,6 +520,20 @@ void FluidParticleCoupling::diagnostics(const State& state, Diagnostics& out) co
     v_total += vp;
     v_wet += vp * a;
     below += a >= 0.5 ? 1 : 0;
+    for (int d = 0; d < 3; ++d) uf[d] += vp * p.fluid_velocity[3 * i + d];
+  }
+  // the fluid velocity the drag used this step (volume-weighted mean over the particles)
+  const char* uf_names[3] = {"particles_fluid_ux", "particles_fluid_uy", "particles_fluid_uz"};
+  for (int d = 0; d < 3; ++d) out.emplace_back(uf_names[d], v_total > 0.0 ? uf[d] / v_total : 0.0);
+  if (self_induced_) {  // and the particles' own disturbance removed from it
+    Vec3 us = Vec3::Zero();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double r = p.radius[i];
+      us += 4.0 / 3.0 * kPi * r * r * r *
+            coupling::self_induced_velocity(self_induced_kernel_, &p.self_induced[p.self_induced_stride * i]);
+    }
+    const char* us_names[3] = {"particles_self_induced_ux", "particles_self_induced_uy", "particles_self_induced_uz"};
+    for (int d = 0; d < 3; ++d) out.emplace_back(us_names[d], v_total > 0.0 ? us[d] / v_total : 0.0);
   }
   // share of the particles' volume in the liquid (alpha at each centre weighs its volume)
   out.emplace_back("submerged_particle_fraction", v_total > 0.0 ? v_wet / v_total : 0.0);

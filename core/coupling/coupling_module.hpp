@@ -25,6 +25,7 @@
 #include "case/schema.hpp"
 #include "coupling/drag_models.hpp"
 #include "coupling/porosity_kernel.hpp"
+#include "coupling/self_induced_velocity.hpp"
 #include "fluid/two_phase_flow.hpp"
 #include "solver/module.hpp"
 
@@ -56,6 +57,9 @@ class FluidParticleCoupling : public Module {
   /// eps from the particles' current positions (and, two-way, the reaction) into the state.
   void feedback(State& state, double dt);
   void update_porosity(State& state);
+  /// Two-way with the correction: the reaction's share of each particle's disturbance, and
+  /// the disturbance advanced over the step.
+  void advance_self_induced(const State& state, double dt);
   /// The velocity gradient at the particles is needed: the convective part (u_f . grad) u_f
   /// of the virtual mass's Du_f/Dt, the vorticity of the torque and the Magnus lift.
   bool uses_velocity_gradient() const { return virtual_mass_ || torque_ || magnus_ || saffman_; }
@@ -77,6 +81,7 @@ class FluidParticleCoupling : public Module {
   bool saffman_;            // Saffman lift with Mei's correction, c_S (u_f - v) x curl(u_f)
   bool basset_;             // Basset history force (the DEM engine keeps the history)
   bool capillary_;          // V_p f_s, the fluid's CSF force density at the particle
+  bool self_induced_;       // remove the particle's own disturbance from the velocity it reads
   std::string case_file_;   // for errors found at set-up
   double basset_window_;    // the kernel holds to 1e-3 up to this age, s
   double basset_t_min_ = 0.0, basset_error_ = 0.0;
@@ -93,6 +98,7 @@ class FluidParticleCoupling : public Module {
   std::vector<double> solid_, pressure_, reaction_, beta_cells_;
   std::array<std::vector<double>, 3> force_cells_;
   long clipped_cells_ = 0;
+  coupling::SelfInducedKernel self_induced_kernel_;
   // RSD sample regions (paper eq 19): 3 axial layers x 3 equal-area annuli x 3 sectors of
   // the vessel's cylinder up to the liquid level, or, without a vessel, 3 x 3 x 3 equal
   // boxes of the domain up to the current level

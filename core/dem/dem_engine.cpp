@@ -158,7 +158,7 @@ void Engine::compute_forces(double dt) {
   // reordering) goes to a per-thread spill list, applied after the loop by the owner in
   // thread order: no atomics, and the same sums for the same thread count (restarts on
   // the same threads are bit-identical).
-#pragma omp parallel reduction(+ : contacts, wall_contacts) reduction(max : max_overlap)
+#pragma omp parallel reduction(+ : contacts, wall_contacts) reduction(max : max_overlap) if (n >= kParallelParticles)
   {
     const int nthreads = omp_get_num_threads(), tid = omp_get_thread_num();
 #pragma omp single
@@ -287,7 +287,7 @@ void Engine::kick(double half_dt, double dt) {
   if (fluid_coupled_) {
     BassetHistory* basset = basset_.get();
     if (basset) basset->begin_step(dt);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelParticles)
     for (long ii = 0; ii < n; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       const std::size_t b = 3 * i;
@@ -330,7 +330,7 @@ void Engine::kick(double half_dt, double dt) {
     }
     return;
   }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelParticles)
   for (long ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const double im = half_dt / p_.mass[i], iI = half_dt / p_.inertia[i];
@@ -344,7 +344,7 @@ void Engine::kick(double half_dt, double dt) {
 
 void Engine::wrap_positions() {
   const long n = static_cast<long>(p_.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelParticles)
   for (long i = 0; i < n; ++i) s_.periodic.wrap(&p_.x[3 * static_cast<std::size_t>(i)]);
 }
 
@@ -420,6 +420,9 @@ std::vector<double> Engine::serialize() const {
   // different kernel, or a history it would not read
   d.push_back(basset_ ? static_cast<double>(basset_->stride()) : 0.0);
   if (basset_) d.insert(d.end(), basset_->values().begin(), basset_->values().end());
+  // the coupling's self-induced-velocity state, the same way
+  d.push_back(static_cast<double>(p_.self_induced_stride));
+  d.insert(d.end(), p_.self_induced.begin(), p_.self_induced.end());
   d.push_back(skin_);
   d.push_back(static_cast<double>(rebuilds_since_reorder_));
   const auto l = list_.serialize();
@@ -451,6 +454,16 @@ void Engine::deserialize(const std::vector<double>& d) {
     std::copy(d.begin() + static_cast<long>(k), d.begin() + static_cast<long>(k + h.size()), h.begin());
     k += h.size();
   }
+  const double self_stride = k < d.size() ? d[k++] : -1.0;
+  if (self_stride != static_cast<double>(p_.self_induced_stride))
+    throw std::invalid_argument("the checkpoint's self-induced-velocity state has " +
+                                std::to_string(static_cast<long>(self_stride)) + " values per particle, this case's " +
+                                std::to_string(p_.self_induced_stride) +
+                                " (coupling.self_induced_correction differs from the run that wrote it)");
+  if (k + p_.self_induced.size() > d.size()) throw std::runtime_error("DEM checkpoint is truncated (self-induced velocity)");
+  std::copy(d.begin() + static_cast<long>(k), d.begin() + static_cast<long>(k + p_.self_induced.size()),
+            p_.self_induced.begin());
+  k += p_.self_induced.size();
   skin_ = d.at(k++);
   rebuilds_since_reorder_ = static_cast<long>(d.at(k++));
   list_.deserialize(std::vector<double>(d.begin() + static_cast<long>(k), d.end()), n);

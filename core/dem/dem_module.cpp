@@ -567,7 +567,7 @@ void DemModule::advance(State& state, double dt) {
   const auto& p = engine_->particles();
   const long n = static_cast<long>(p.x.size());
   long bad = -1;
-#pragma omp parallel for reduction(max : bad)
+#pragma omp parallel for reduction(max : bad) if (n >= 3 * dem::kParallelParticles)
   for (long c = 0; c < n; ++c)
     if (!std::isfinite(p.x[static_cast<std::size_t>(c)]) || !std::isfinite(p.v[static_cast<std::size_t>(c)]))
       bad = std::max(bad, c / 3);
@@ -616,7 +616,8 @@ void DemModule::restore_arrays(const CheckpointArrays& arrays) {
       try {
         engine_->deserialize(v);
       } catch (const std::invalid_argument& e) {
-        throw InputError(params_.file(), 0, "coupling.basset", e.what());
+        const bool self_induced = std::string(e.what()).find("self-induced") != std::string::npos;
+        throw InputError(params_.file(), 0, self_induced ? "coupling.self_induced_correction" : "coupling.basset", e.what());
       }
       return;
     }

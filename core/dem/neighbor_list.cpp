@@ -99,7 +99,7 @@ void NeighborList::build(const ParticleArrays& p, double skin, const std::vector
           }
         }
   };
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (np >= static_cast<std::size_t>(kParallelParticles))
   for (std::size_t i = 0; i < np; ++i) {
     std::size_t c = 0;
     visit(i, [&](std::size_t) { ++c; });
@@ -112,7 +112,7 @@ void NeighborList::build(const ParticleArrays& p, double skin, const std::vector
   // previous_slot[s] >= the old row count marks a particle added since (no history)
   const bool carry = builds_ > 0 && previous_slot.size() == np;
   const std::size_t old_rows = offsets_.size() - 1;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (np >= static_cast<std::size_t>(kParallelParticles))
   for (std::size_t i = 0; i < np; ++i) {
     std::size_t k = offsets[i];
     visit(i, [&](std::size_t j) {
@@ -160,7 +160,7 @@ bool NeighborList::needs_rebuild(const ParticleArrays& p) const {
   const double lim2 = 0.25 * skin_ * skin_;
   const long n = static_cast<long>(p.size());
   int over = 0;
-#pragma omp parallel for reduction(| : over)
+#pragma omp parallel for reduction(| : over) if (n >= kParallelParticles)
   for (long i = 0; i < n; ++i) {
     const auto s = static_cast<std::size_t>(3 * i);
     double r[3] = {p.x[s] - x_at_build_[s], p.x[s + 1] - x_at_build_[s + 1], p.x[s + 2] - x_at_build_[s + 2]};

@@ -8,6 +8,11 @@
 
 namespace demvof::dem {
 
+/// Below this many particles a DEM loop runs on one thread: a sub-step's work per
+/// particle is ~0.1 us, and an OpenMP fork-join costs microseconds (tens with passive
+/// waiting), so a few particles ran 2-20 times slower on two threads than on one.
+constexpr long kParallelParticles = 512;
+
 struct ParticleArrays {
   // position, velocity, angular velocity, force, torque: 3 components each, xyz
   std::vector<double> x, v, w, f, t;
@@ -30,6 +35,10 @@ struct ParticleArrays {
   std::vector<double> saffman_coefficient; ///< n: c_S of the shear lift c_S (u_f - v) x curl(u_f), curl = 2 spin_f, kg
   std::vector<double> basset_coefficient;  ///< n: K of the Basset force (3/2) d^2 sqrt(pi rho_f mu_f), kg / s^(1/2)
   std::vector<double> history_impulse;     ///< 3n: the Basset force's impulse since the coupling reset it, N s
+  // The coupling's self-induced-velocity estimate, self_induced_stride values a particle
+  // (0: off); it is state, so checkpoints carry it and it moves with the particle.
+  std::vector<double> self_induced;
+  std::size_t self_induced_stride = 0;
 
   std::size_t size() const { return radius.size(); }
   void resize(std::size_t n);

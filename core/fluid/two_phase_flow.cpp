@@ -151,6 +151,7 @@ void TwoPhaseFlow::setup(State& state) {
   vof_.setup(state);
   momentum_.allocate(g);
   for (int d = 0; d < 3; ++d) accel_[d] = beta_[d] = g.make_field(0.0);
+  for (int d = 0; d < 3; ++d) drag_damping_[d] = g.make_field(1.0);
   eps_old_ = rhs_ = kappa_ = mu_cell_ = g.make_field(0.0);
 
   state.outputs.push_back({"velocity", 3, [&state](std::vector<double>& out) {
@@ -273,6 +274,29 @@ void TwoPhaseFlow::prepare(State& state) {
   bc_.fill_velocity_ghosts(g, {&state.fields.get("u_x"), &state.fields.get("u_y"), &state.fields.get("u_z")});
   pressure_ = std::make_unique<PressureSolver>(g, bc_.pressure_sides(), pressure_options_);
   if (surface_tension_on_) curvature_ = std::make_unique<CurvatureEstimator>(g);
+  if (!restored_) initial_pressure(state);
+}
+
+void TwoPhaseFlow::initial_pressure(State& state) {
+  // Particles read -V_p grad p from the first step on: with p = 0 there, a sphere at rest
+  // in still water had no buoyancy through the first fluid step and fell at its
+  // no-buoyancy Stokes speed, dragging the liquid with it. The fluid's own steps do not
+  // depend on it (each projection solves for the whole pressure); it is the first guess.
+  if (gravity_.norm() == 0.0) return;
+  const Grid& g = state.grid;
+  std::array<std::vector<double>, 3> kept;
+  for (int c = 0; c < 3; ++c) {
+    auto& u = state.fields.get(face_velocity_name(c));
+    kept[static_cast<std::size_t>(c)] = u;
+    const double gc = gravity_[c];
+    for_faces(g, c, first_face(g, c), g.n(c), [&](long f) { u[f] = gc; });  // u* of a unit step from rest
+  }
+  bc_.fill_velocity_ghosts(g, {&state.fields.get("u_x"), &state.fields.get("u_y"), &state.fields.get("u_z")}, true);
+  eps_old_ = state.fields.get("porosity");  // no porosity change over the step
+  project(state, 1.0);
+  for (int c = 0; c < 3; ++c) state.fields.get(face_velocity_name(c)) = kept[static_cast<std::size_t>(c)];
+  last_iterations_ = 0;
+  last_divergence_ = 0.0;
 }
 
 double TwoPhaseFlow::max_face_speed(const State& state, const std::vector<double>* eps_new) const {
@@ -451,6 +475,7 @@ void TwoPhaseFlow::add_forces(State& state, double dt) {
   const double* a = alpha.data();
   const double ih = 1.0 / g.h();
   const bool particles = state.fields.has("particle_force_x");
+  drag_damped_ = particles;
   const double* eo = eps_old_.data();
   for (int c = 0; c < 3; ++c) {
     const long sc = g.stride(c);
@@ -459,6 +484,7 @@ void TwoPhaseFlow::add_forces(State& state, double dt) {
     const double* fp = particles ? state.fields.get(particle_force_name(c)).data() : nullptr;
     const double* bp = particles ? state.fields.get(particle_drag_name(c)).data() : nullptr;
     double* fs = publish_capillary_ ? state.fields.get(capillary_force_name(c)).data() : nullptr;
+    double* damp = particles ? drag_damping_[c].data() : nullptr;
     const double gc = gravity_[c];
     const bool visc = viscous_on_;
     for_faces(g, c, first_face(g, c), g.n(c), [&](long f) {
@@ -477,11 +503,21 @@ void TwoPhaseFlow::add_forces(State& state, double dt) {
       }
       u[f] += dt * du;
       if (bp && bp[f] != 0.0) {
-        // the particles' drag (eq 14), eps_f rho_f du/dt = B v_p - B u, implicit in u
+        // The particles' drag (eq 14), eps_f rho_f du/dt = -eps_f grad p + ... + B v_p - B u,
+        // implicit in u: u = (u* + dt B v_p / m - dt grad p / rho) / (1 + dt B / m). The
+        // first two terms here, the pressure's in project() with the same factor. Damping
+        // u* alone would damp gravity while the projection removes the full hydrostatic
+        // gradient: a spurious upward kick g dt chi / (1 + chi) on every drag face and step
+        // (it drove a jet of the terminal velocity up through a settling sphere).
         const double m = 0.5 * (eo[f - sc] + eo[f]) * 0.5 * (props_.rho(a[f - sc]) + props_.rho(a[f]));
-        u[f] = (u[f] + dt * fp[f] / m) / (1.0 + dt * bp[f] / m);
+        const double damping = 1.0 / (1.0 + dt * bp[f] / m);
+        u[f] = (u[f] + dt * fp[f] / m) * damping;
+        damp[f] = damping;
+      } else if (damp) {
+        damp[f] = 1.0;
       }
     });
+    if (damp && g.boundary(c) == BoundaryKind::periodic) g.fill_face_ghosts(drag_damping_[c], c);
   }
   bc_.fill_velocity_ghosts(g, {&state.fields.get("u_x"), &state.fields.get("u_y"), &state.fields.get("u_z")}, true);
 }
@@ -509,6 +545,10 @@ void TwoPhaseFlow::project(State& state, double dt) {
         const double rho_f = 0.5 * (props_.rho(a[f - sc]) + props_.rho(a[f]));
         b[f] = open[f] > 0.5 ? (porous ? 0.5 * (eo[f - sc] + eo[f]) : 1.0) / rho_f : 0.0;
       });
+      if (drag_damped_) {  // the implicit drag damps the pressure correction as well
+        const double* damp = drag_damping_[c].data();
+        for_faces(g, c, 0, g.n(c) + 1, [&](long f) { b[f] *= damp[f]; });
+      }
       // a closed face carries nothing but a moving solid's velocity: the right-hand side
       // must not see its predictor
       double* uc = state.fields.get(face_velocity_name(c)).data();
@@ -544,9 +584,11 @@ void TwoPhaseFlow::project(State& state, double dt) {
     const int hi = periodic ? g.n(c) : (bc_.side[static_cast<std::size_t>(2 * c + 1)] == FluidSide::open ? g.n(c) + 1 : g.n(c));
     const double* open = state.fields.get(open_fraction_name(c)).data();
     const double* us = moving_walls ? state.fields.get(solid_velocity_name(c)).data() : nullptr;
+    const double* damp = drag_damped_ ? drag_damping_[c].data() : nullptr;
     for_faces(g, c, lo, hi, [&](long f) {
       const double rho_f = 0.5 * (props_.rho(a[f - sc]) + props_.rho(a[f]));
-      u[f] = open[f] > 0.5 ? u[f] - dt * (pp[f] - pp[f - sc]) * ih / rho_f : (us ? us[f] : 0.0);
+      const double scale = damp ? damp[f] : 1.0;
+      u[f] = open[f] > 0.5 ? u[f] - dt * scale * (pp[f] - pp[f - sc]) * ih / rho_f : (us ? us[f] : 0.0);
     });
   }
   bc_.fill_velocity_ghosts(g, {&state.fields.get("u_x"), &state.fields.get("u_y"), &state.fields.get("u_z")});

@@ -136,6 +136,9 @@ class TwoPhaseFlow : public Module {
   /// (eps_new: the end-of-step porosity, when known).
   double max_face_speed(const State& state, const std::vector<double>* eps_new = nullptr) const;
   void record_initial_volume(const State& state);
+  /// The pressure that holds the initial state at rest under gravity (one projection of
+  /// u* = g over a unit step, the velocity left as it was).
+  void initial_pressure(State& state);
   bool restored_ = false;
   bool porous_ = false;  // eps varies: prescribed, or supplied by the particles
 
@@ -162,6 +165,10 @@ class TwoPhaseFlow : public Module {
   CurvatureStats last_curvature_{};
   // work arrays (padded layout)
   std::array<std::vector<double>, 3> accel_, beta_;
+  // 1 / (1 + dt B / (eps rho)) on each face: the implicit particle drag's damping of the
+  // step's velocity change, applied to the pressure correction too (see add_forces)
+  std::array<std::vector<double>, 3> drag_damping_;
+  bool drag_damped_ = false;  // some face has a damping below 1 this step
   std::vector<double> eps_old_, rhs_, kappa_, mu_cell_;
   std::array<std::vector<double>, 2> eps_sub_;
 };
