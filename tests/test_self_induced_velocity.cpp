@@ -33,7 +33,7 @@ namespace {
 // One particle's state, stepped under a constant force with advance_self_induced.
 std::vector<double> state_for(const SelfInducedKernel& k, double mu, double nu, double sigma) {
   std::vector<double> v(self_induced_stride(k), 0.0);
-  v[0] = 1.0 / (6.0 * std::pow(std::numbers::pi, 1.5) * mu * sigma);
+  v[0] = 1.0 / (6.0 * std::pow(std::numbers::pi, 1.5) * (mu / nu) * sigma * sigma * sigma);
   v[1] = nu;
   return v;
 }

@@ -338,9 +338,9 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
     if (self_induced_) {
       // the particle's own disturbance, kept from its force history, is not the fluid's
       double* si = &p.self_induced[p.self_induced_stride * i];
-      const double mu = props_.mu(a), sigma = coupling::self_induced_width(kernel_, r, g.h());
-      si[0] = 1.0 / (6.0 * std::pow(kPi, 1.5) * mu * sigma);
-      si[1] = mu / props_.rho(a);
+      const double rho = props_.rho(a), sigma = coupling::self_induced_width(kernel_, r, g.h());
+      si[0] = 1.0 / (6.0 * std::pow(kPi, 1.5) * rho * sigma * sigma * sigma);
+      si[1] = props_.mu(a) / rho;
       uf -= coupling::self_induced_velocity(self_induced_kernel_, si);
     }
     double beta = 0.0;

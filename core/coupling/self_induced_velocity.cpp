@@ -38,25 +38,31 @@ double self_induced_width(const KernelOptions& kernel, double radius, double h) 
 }
 
 Vec3 self_induced_velocity(const SelfInducedKernel& k, const double* values) {
+  // u = sum_j lambda_j P_j / (6 pi^{3/2} rho sigma^3): the momentum each mode holds over
+  // the mass of the fluid it sits in, now (values[0])
   Vec3 u = Vec3::Zero();
   const double* m = values + kSelfInducedHead;
   for (std::size_t j = 0; j < k.modes(); ++j)
-    for (int c = 0; c < 3; ++c) u[c] += m[3 * j + static_cast<std::size_t>(c)];
-  return u;
+    for (int c = 0; c < 3; ++c) u[c] += k.lambda[j] * m[3 * j + static_cast<std::size_t>(c)];
+  return values[0] * u;
 }
 
 void advance_self_induced(const SelfInducedKernel& k, double sigma, double* values, const Vec3& force_on_fluid,
                           double slip, double dt) {
-  // mode j: du_j/dt = share_j g_j F^ - r_j u_j, with g_j = lambda_j nu / sigma^2 its
-  // diffusive rate, r_j = g_j + c_O W / (sigma width_j), F^ = F / (6 pi^{3/2} mu sigma)
-  // its steady Stokes response; F held over the step, so each mode is advanced exactly.
-  const double scale = values[0], nu = values[1];
-  const Vec3 f = scale * force_on_fluid;
+  // Mode j holds momentum: dP_j/dt = share_j F - r_j P_j, with r_j = g_j + c_O W /
+  // (sigma width_j) and g_j = lambda_j nu / sigma^2 its diffusive rate; its velocity is
+  // g_j P_j / (6 pi^{3/2} mu sigma), so in one fluid the steady sum is the Stokeslet's
+  // F / (6 pi^{3/2} mu sigma). Held as momentum, what a particle left in the air is read
+  // in the water over the water's mass: a sphere falling into water no longer carried
+  // the air's fast disturbance (then 40 % of its slip) into the liquid. F is held over
+  // the step, so each mode is advanced exactly.
+  const double nu = values[1];
+  const Vec3& f = force_on_fluid;
   const double diffusive = nu / (sigma * sigma), oseen = SelfInducedCalibration::oseen * slip / sigma;
   double* m = values + kSelfInducedHead;
   for (std::size_t j = 0; j < k.modes(); ++j) {
     const double g = k.lambda[j] * diffusive, r = g + oseen / k.width[j];
-    const double decay = std::exp(-r * dt), gain = k.share[j] * g / r * -std::expm1(-r * dt);
+    const double decay = std::exp(-r * dt), gain = k.share[j] / r * -std::expm1(-r * dt);
     for (int c = 0; c < 3; ++c) {
       double& u = m[3 * j + static_cast<std::size_t>(c)];
       u = u * decay + gain * f[c];

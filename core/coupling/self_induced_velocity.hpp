@@ -16,7 +16,9 @@
 //     response, (nu / (2 sigma^2)) (1 + s)^{-3/2} in s = nu t / sigma^2, written as a sum
 //     of decaying exponentials (the trapezoidal rule in ln(lambda) of
 //     (1 + s)^{-3/2} = Gamma(3/2)^{-1} int lambda^{1/2} exp(-lambda (1 + s)) dlambda), so
-//     each particle carries 3 running values per mode;
+//     each particle carries 3 running values per mode, held as the momentum the mode
+//     put into the fluid, so that it is read over the mass of the fluid the particle is
+//     in now (a sphere entering water from air leaves the air's disturbance behind);
 //   * Oseen: a particle that slips through the fluid at W leaves its older disturbance
 //     behind; a mode whose disturbance has diffused to the width l_k = sigma
 //     sqrt(1 + 1 / lambda_k) loses it at the extra rate c_O W / l_k.
@@ -55,8 +57,8 @@ struct SelfInducedCalibration {
 /// Effective Gaussian width sigma of the deposit-and-read-back chain of a porosity kernel.
 double self_induced_width(const KernelOptions& kernel, double radius, double h);
 
-/// Values kept per particle: 1 / (6 pi^{3/2} mu sigma) and nu of the last read, then the
-/// 3 components of every mode's velocity.
+/// Values kept per particle: 1 / (6 pi^{3/2} rho sigma^3) and nu of the fluid at its
+/// last read, then the 3 components of every mode's momentum P_j (N s).
 constexpr std::size_t kSelfInducedHead = 2;
 inline std::size_t self_induced_stride(const SelfInducedKernel& k) { return kSelfInducedHead + 3 * k.modes(); }
 

@@ -84,11 +84,20 @@ def final_speed(rows):
     return w, tail[-1][1]
 
 
+# column name -> the coupling keys of the run
+COUPLINGS = {"two_way": ['coupling.model="two_way"'],
+             "corrected": ['coupling.model="two_way"', "coupling.self_induced_correction=true"],
+             "one_way": ['coupling.model="one_way"']}
+LABELS = {"two_way": "two-way", "corrected": "two-way, self-induced velocity removed", "one_way": "one-way"}
+
+
 def run(demvof, name, coupling, work):
     case = os.path.join(ROOT, "cases", "validation", "sedimentation-%s.toml" % name)
     out = os.path.join(work, "%s-%s" % (name, coupling))
-    subprocess.run([demvof, "run", case, "--out", out, "--set", 'coupling.model="%s"' % coupling,
-                    "--set", "output.progress_interval=1000"], check=True,
+    sets = []
+    for kv in COUPLINGS[coupling] + ["output.progress_interval=1000"]:
+        sets += ["--set", kv]
+    subprocess.run([demvof, "run", case, "--out", out] + sets, check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     rows = list(csv.DictReader(open(os.path.join(out, "timeseries.csv"))))
     series = [(float(r["time"]), float(r["particles_mean_z"]), -float(r["particles_mean_vz"])) for r in rows]
@@ -105,7 +114,7 @@ def chart(results, path):
         ax.plot([r[0] for r in ode_rows[::50]], [r[2] for r in ode_rows[::50]], "k-", lw=1.2, label="ODE (Schiller-Naumann)")
         for coupling, (series, _) in sims.items():
             ax.plot([s[0] for s in series], [s[2] for s in series], "--" if coupling == "one_way" else "-",
-                    lw=1.0, label="demvof, " + coupling.replace("_", "-"))
+                    lw=1.0, label="demvof, " + LABELS[coupling])
         ax.axhline(vt, color="grey", lw=0.6, ls=":")
         ax.set_title("mu = %g Pa s (paper Re = %g)" % (mu, re_paper), fontsize=9)
         ax.set_xlabel("t (s)")
@@ -120,10 +129,10 @@ def main():
     a = ap.parse_args()
     work = tempfile.mkdtemp(prefix="demvof-coupling-")
     cases = [c for c in CASES if c[0] in ("re107", "re0.2")] if a.short else CASES
-    couplings = ["two_way"] if a.short else ["two_way", "one_way"]
+    couplings = ["two_way"] if a.short else ["two_way", "corrected", "one_way"]
     results, failures = [], []
     lines = ["| case | water mu (Pa s) | paper Re | Schiller-Naumann v_t (m/s), Re | ODE at the end | "
-             + " | ".join("demvof %s at the end (error vs v_t)" % c.replace("_", "-") for c in couplings)
+             + " | ".join("demvof %s at the end (error vs v_t)" % LABELS[c] for c in couplings)
              + " | liquid volume drift |",
              "|---|---|---|---|---|" + "---|" * len(couplings) + "---|"]
     for name, mu, re_paper in cases:
@@ -143,8 +152,10 @@ def main():
             err = v / vt - 1.0
             cells.append("%.4g (%+.1f %%)" % (v, 100 * err))
             drifts.append(drift)
+            # the paper's coupling is checked; the corrected column shows what the
+            # correction does next to a free surface, where its model does not hold
             if c == "two_way" and not abs(err) <= TOLERANCE:
-                failures.append("%s two-way: %.4g m/s vs Schiller-Naumann %.4g (%+.1f %%)" % (name, v, vt, 100 * err))
+                failures.append("%s %s: %.4g m/s vs Schiller-Naumann %.4g (%+.1f %%)" % (name, LABELS[c], v, vt, 100 * err))
             if drift > 1e-10:
                 failures.append("%s %s: liquid volume drift %.1e" % (name, c, drift))
         lines.append("| %s | %g | %g | %.4g, %.3g | %.4g | %s | %.1e |" % (
