@@ -269,8 +269,10 @@ std::vector<nlohmann::json> bench_turbulence(const std::string& cases_dir, int s
 // Cost of the optional fluid forces on particles, on the paper's water entry (9600
 // spheres, 12 x 12 x 48 cells) after 10 warm-up steps: drag alone first and again last
 // (the machine's drift shows in the same run), then the local forces (virtual mass,
-// torque, Magnus, Saffman-Mei), then the Basset history on top of them. Throughput is
-// particle sub-steps per second of the DEM module (which evaluates every force).
+// torque, Magnus, Saffman-Mei), then the Basset history on top of them, then drag with
+// the self-induced-velocity correction (its cost is in the coupling's once-per-fluid-step
+// work, so the whole step's wall time is compared too). Throughput is particle sub-steps
+// per second of the DEM module (which evaluates every force).
 std::vector<nlohmann::json> bench_coupling(const std::string& cases_dir, int steps) {
   std::vector<nlohmann::json> out;
   const std::vector<std::string> local = {"coupling.virtual_mass=true", "coupling.torque=true", "coupling.magnus=true",
@@ -281,9 +283,12 @@ std::vector<nlohmann::json> bench_coupling(const std::string& cases_dir, int ste
   };
   std::vector<std::string> with_basset = local;
   with_basset.push_back("coupling.basset=true");
-  const std::vector<Variant> variants = {
-      {"water-entry-drag", {}}, {"water-entry-local-forces", local}, {"water-entry-basset", with_basset}, {"water-entry-drag", {}}};
-  double base = 0.0;
+  const std::vector<Variant> variants = {{"water-entry-drag", {}},
+                                         {"water-entry-local-forces", local},
+                                         {"water-entry-basset", with_basset},
+                                         {"water-entry-self-induced", {"coupling.self_induced_correction=true"}},
+                                         {"water-entry-drag", {}}};
+  double base = 0.0, base_wall = 0.0;
   for (const auto& v : variants) {
     std::vector<std::string> o = v.overrides;
     o.push_back("output.progress_interval=1e9");
@@ -310,8 +315,9 @@ std::vector<nlohmann::json> bench_coupling(const std::string& cases_dir, int ste
     j["dem_s"] = dem;
     j["dem_share"] = dem / wall;
     j["particle_steps_per_s"] = 9600.0 * static_cast<double>(sub_steps) / dem;
-    if (base == 0.0) base = dem;
+    if (base == 0.0) base = dem, base_wall = wall;
     j["dem_cost_vs_drag"] = dem / base;
+    j["wall_cost_vs_drag"] = wall / base_wall;
     j["dem_steps"] = static_cast<double>(sub_steps);
     if (const auto* h = dem_module->engine().basset()) j["basset_modes"] = static_cast<double>(h->kernel().modes());
     out.push_back(j);
@@ -406,9 +412,9 @@ int run_bench(const BenchOptions& o) {
         if (b.contains("cost_vs_laminar")) std::printf("  cost x%.2f laminar", b["cost_vs_laminar"].get<double>());
         std::printf("\n");
       } else if (b.contains("dem_cost_vs_drag")) {
-        std::printf("%-26s %2d threads  %.3e particle-steps/s  DEM x%.2f of drag alone  (%d fluid steps, %g DEM steps, DEM %.0f %% of %.2f s)",
+        std::printf("%-26s %2d threads  %.3e particle-steps/s  DEM x%.2f, step x%.2f of drag alone  (%d fluid steps, %g DEM steps, DEM %.0f %% of %.2f s)",
                     b["name"].get<std::string>().c_str(), b["threads"].get<int>(), b["particle_steps_per_s"].get<double>(),
-                    b["dem_cost_vs_drag"].get<double>(), b["steps"].get<int>(), b["dem_steps"].get<double>(),
+                    b["dem_cost_vs_drag"].get<double>(), b["wall_cost_vs_drag"].get<double>(), b["steps"].get<int>(), b["dem_steps"].get<double>(),
                     100.0 * b["dem_share"].get<double>(), b["wall_s"].get<double>());
         if (b.contains("basset_modes")) std::printf("  %g Basset modes", b["basset_modes"].get<double>());
         std::printf("\n");
