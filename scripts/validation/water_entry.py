@@ -3,7 +3,7 @@
 
 Reads the timeseries.csv of a finished run of cases/validation/floating.toml (water entry
 to t = 2 s, then the liquid density becomes 7500 kg/m^3 and the spheres float up, to
-3.5 s), or runs it first (about 30 minutes on 2 cores), and compares:
+3.5 s), or runs it first (about 10 minutes on 2 cores), and compares:
   - the settled level at 2 s with 0.05 + 9600 (pi/6) d^3 / A = 0.06608 m (0.5 mm limit);
   - the liquid volume drift over the whole run (1e-6 limit);
   - at 3.5 s, the level rise with the particle volume below the surface over the
@@ -131,7 +131,7 @@ def main():
             "into 0.05 m of water in a 0.05 x 0.05 x 0.2 m box (12 x 12 x 48 cells of 4.17 mm, cell / diameter "
             "2.1, dual-grid porosity, two-way Schiller-Naumann drag, Archimedes buoyancy (`pressure_gradient = \"hydrostatic\"`)); at 2 s the liquid "
             "density becomes 7500 kg/m^3 and they float up. Regenerate with "
-            "`scripts/validation/water_entry.py --run build/demvof --write` (about 30 minutes on 2 cores; CI "
+            "`scripts/validation/water_entry.py --run build/demvof --write` (about 10 minutes on 2 cores; CI "
             "checks the same conservation on 32 spheres, `Coupling.ParticlesEnteringTheLiquidRaiseItsLevelByTheirVolume`).\n\n"
             "| quantity | demvof | reference | limit |\n|---|---|---|---|\n"
             "| settled level at 2.0 s | %.5f m | %.5f m (0.05 m + volume / area; paper 0.06608 m) | 0.5 mm |\n"
