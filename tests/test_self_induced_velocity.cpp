@@ -33,8 +33,7 @@ namespace {
 // One particle's state, stepped under a constant force with advance_self_induced.
 std::vector<double> state_for(const SelfInducedKernel& k, double mu, double nu, double sigma) {
   std::vector<double> v(self_induced_stride(k), 0.0);
-  v[0] = 1.0 / (6.0 * std::pow(std::numbers::pi, 1.5) * (mu / nu) * sigma * sigma * sigma);
-  v[1] = nu;
+  set_self_induced_fluid(k, v.data(), mu / nu, nu, sigma);
   return v;
 }
 }  // namespace
@@ -85,4 +84,26 @@ TEST(SelfInducedVelocity, SlipThroughTheFluidLeavesTheOlderDisturbanceBehind) {
     EXPECT_LT(u, last);
     last = u;
   }
+}
+
+TEST(SelfInducedVelocity, ADisturbanceIsKeptAsMomentumIntoDenserFluidAndAsVelocityIntoLighter) {
+  // Built up in air (rho 1), the disturbance read in water (rho 1000) is its momentum over
+  // the water's mass: 1/1000 of the air's velocity (a sphere falling into water does not
+  // carry the air's fast disturbance into it). Built up in water, it does not grow as the
+  // sphere leaves into the air: the velocity is kept.
+  const SelfInducedKernel k = SelfInducedKernel::fit();
+  const double sigma = 1e-4;
+  auto air = state_for(k, 1e-5, 1e-5, sigma);
+  for (int s = 0; s < 100; ++s) advance_self_induced(k, sigma, air.data(), Vec3(0, 0, -1e-9), 0.0, 1e-3);
+  const double u_air = self_induced_velocity(k, air.data())[2];
+  set_self_induced_fluid(k, air.data(), 1000.0, 1e-6, sigma);
+  const double into_water = self_induced_velocity(k, air.data())[2] / u_air;
+  EXPECT_NEAR(into_water, 1e-3, 1e-12);
+  auto water = state_for(k, 1e-3, 1e-6, sigma);
+  for (int s = 0; s < 100; ++s) advance_self_induced(k, sigma, water.data(), Vec3(0, 0, -1e-8), 0.0, 1e-3);
+  const double u_water = self_induced_velocity(k, water.data())[2];
+  set_self_induced_fluid(k, water.data(), 1.0, 1e-5, sigma);
+  const double into_air = self_induced_velocity(k, water.data())[2] / u_water;
+  EXPECT_NEAR(into_air, 1.0, 1e-12);
+  std::printf("[ phases   ] the disturbance read: air -> water x%.3e, water -> air x%.6f\n", into_water, into_air);
 }

@@ -339,8 +339,7 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
       // the particle's own disturbance, kept from its force history, is not the fluid's
       double* si = &p.self_induced[p.self_induced_stride * i];
       const double rho = props_.rho(a), sigma = coupling::self_induced_width(kernel_, r, g.h());
-      si[0] = 1.0 / (6.0 * std::pow(kPi, 1.5) * rho * sigma * sigma * sigma);
-      si[1] = props_.mu(a) / rho;
+      coupling::set_self_induced_fluid(self_induced_kernel_, si, rho, props_.mu(a) / rho, sigma);
       uf -= coupling::self_induced_velocity(self_induced_kernel_, si);
     }
     double beta = 0.0;

@@ -37,6 +37,18 @@ double self_induced_width(const KernelOptions& kernel, double radius, double h) 
   return std::sqrt(SelfInducedCalibration::grid * h * h + SelfInducedCalibration::ball * spread2);
 }
 
+void set_self_induced_fluid(const SelfInducedKernel& k, double* values, double rho, double nu, double sigma) {
+  const double scale = 1.0 / (6.0 * std::pow(std::numbers::pi, 1.5) * rho * sigma * sigma * sigma);
+  const double before = values[0];
+  if (before > 0.0 && scale > before) {  // lighter fluid: keep the velocity, not the momentum
+    const double keep = before / scale;
+    double* m = values + kSelfInducedHead;
+    for (std::size_t j = 0; j < 3 * k.modes(); ++j) m[j] *= keep;
+  }
+  values[0] = scale;
+  values[1] = nu;
+}
+
 Vec3 self_induced_velocity(const SelfInducedKernel& k, const double* values) {
   // u = sum_j lambda_j P_j / (6 pi^{3/2} rho sigma^3): the momentum each mode holds over
   // the mass of the fluid it sits in, now (values[0])

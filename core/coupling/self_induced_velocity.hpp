@@ -62,6 +62,12 @@ double self_induced_width(const KernelOptions& kernel, double radius, double h);
 constexpr std::size_t kSelfInducedHead = 2;
 inline std::size_t self_induced_stride(const SelfInducedKernel& k) { return kSelfInducedHead + 3 * k.modes(); }
 
+/// The fluid the particle is in now (density, kinematic viscosity) and the kernel width.
+/// Into a denser fluid the momentum is kept, so the disturbance read falls as rho_old /
+/// rho_new; into a lighter one (a sphere leaving the water) it is the velocity that is
+/// kept: the disturbance stayed in the denser fluid, and must not grow as it leaves.
+void set_self_induced_fluid(const SelfInducedKernel& k, double* values, double rho, double nu, double sigma);
+
 /// The particle's current estimate of its own disturbance at its centre, m/s.
 Vec3 self_induced_velocity(const SelfInducedKernel& k, const double* values);
 
