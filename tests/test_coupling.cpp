@@ -106,7 +106,7 @@ TEST(Coupling, NeutrallyBuoyantParticlesAtRestLeaveStillWaterStill) {
   // drag must damp the pressure correction as it damps the step's gravity: when it damped
   // gravity alone, the projection still removed the full hydrostatic gradient, and every
   // drag face got an upward kick g dt chi / (1 + chi) per step (chi = dt B / (eps rho));
-  // here that drove the liquid up through the spheres at 7e-4 m/s within 0.02 s. And the
+  // here that drove the liquid up through the spheres at 2.3e-3 m/s within 0.02 s. And the
   // pressure must be hydrostatic from t = 0: with p = 0 before the first projection the
   // spheres had no buoyancy through the first step and were still sinking at 1.6e-5 m/s.
   const std::string text = test::read_file(std::string(DEMVOF_SOURCE_DIR) + "/cases/validation/sedimentation-re0.2.toml");
