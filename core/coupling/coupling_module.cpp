@@ -119,7 +119,7 @@ void FluidParticleCoupling::register_keys(Schema& s) {
          .description = "Two-way: remove the particle's own disturbance from the fluid velocity it reads (the drag it "
                         "returned, spread by the kernel, moves the fluid where it is): an unsteady Oseen Stokeslet of the "
                         "kernel's calibrated width driven by the particle's force history (docs/theory.md); without it a "
-                        "sphere settling at cell / diameter 2.5 reads 17 % of its slip as fluid velocity",
+                        "sphere settling at cell / diameter 2.5 reads 16 % of its slip as fluid velocity",
          .default_value = Value{false}});
   s.add_check([](const CaseParameters& p) {
     if (p.boolean("coupling.self_induced_correction") && p.string("coupling.model") != "two_way")

@@ -76,8 +76,8 @@ void advance_self_induced(const SelfInducedKernel& k, double sigma, double* valu
     const double g = k.lambda[j] * diffusive, r = g + oseen / k.width[j];
     const double decay = std::exp(-r * dt), gain = k.share[j] / r * -std::expm1(-r * dt);
     for (int c = 0; c < 3; ++c) {
-      double& u = m[3 * j + static_cast<std::size_t>(c)];
-      u = u * decay + gain * f[c];
+      double& pj = m[3 * j + static_cast<std::size_t>(c)];
+      pj = pj * decay + gain * f[c];
     }
   }
 }

@@ -3,7 +3,7 @@
 // returns to the fluid is spread over a few cells, and the fluid there moves with it; the
 // particle then reads its own disturbance as part of "the fluid velocity" and its slip,
 // hence its drag, comes out too small. A sphere settling at cell / diameter 2.5 reads a
-// disturbance of 17 % of its slip and settles 17 % too fast (docs/validation.md).
+// disturbance of 16 % of its slip and settles 16 % too fast (docs/validation.md).
 //
 // The correction estimates that disturbance from the particle's own force history and
 // removes it from the interpolated velocity (u_undisturbed = u_seen - u_self), in the

@@ -416,11 +416,11 @@ std::vector<double> Engine::serialize() const {
   for (const auto* a : {&p_.x, &p_.v, &p_.w, &p_.f, &p_.t, &p_.radius, &p_.mass, &p_.inertia, &p_.id, &p_.band,
                         &p_.type, &p_.contacts, &wall_history_})
     d.insert(d.end(), a->begin(), a->end());
-  // the Basset history's values per particle (0: none) first, so that a restart can tell a
-  // different kernel, or a history it would not read
+  // the per-particle state blocks, each its stride (0: none) first, so that a restart can
+  // tell a different layout, or a block it would not read: the Basset history, then the
+  // coupling's self-induced-velocity state
   d.push_back(basset_ ? static_cast<double>(basset_->stride()) : 0.0);
   if (basset_) d.insert(d.end(), basset_->values().begin(), basset_->values().end());
-  // the coupling's self-induced-velocity state, the same way
   d.push_back(static_cast<double>(p_.self_induced_stride));
   d.insert(d.end(), p_.self_induced.begin(), p_.self_induced.end());
   d.push_back(skin_);
@@ -441,29 +441,26 @@ void Engine::deserialize(const std::vector<double>& d) {
     std::copy(d.begin() + static_cast<long>(k), d.begin() + static_cast<long>(k + a->size()), a->begin());
     k += a->size();
   }
-  const double stride = k < d.size() ? d[k++] : -1.0;
-  if (stride != (basset_ ? static_cast<double>(basset_->stride()) : 0.0))
-    throw std::invalid_argument("the checkpoint's Basset history has " + std::to_string(static_cast<long>(stride)) +
-                                " values per particle, this case's " + std::to_string(basset_ ? basset_->stride() : 0) +
-                                " (coupling.basset, coupling.basset_window or the particles' stiffness differ from the "
-                                "run that wrote it)");
-  if (basset_) {
-    basset_->resize(n);  // every value is read below
-    auto& h = basset_->values();
-    if (k + h.size() > d.size()) throw std::runtime_error("DEM checkpoint is truncated (Basset history)");
-    std::copy(d.begin() + static_cast<long>(k), d.begin() + static_cast<long>(k + h.size()), h.begin());
-    k += h.size();
-  }
-  const double self_stride = k < d.size() ? d[k++] : -1.0;
-  if (self_stride != static_cast<double>(p_.self_induced_stride))
-    throw std::invalid_argument("the checkpoint's self-induced-velocity state has " +
-                                std::to_string(static_cast<long>(self_stride)) + " values per particle, this case's " +
-                                std::to_string(p_.self_induced_stride) +
-                                " (coupling.self_induced_correction differs from the run that wrote it)");
-  if (k + p_.self_induced.size() > d.size()) throw std::runtime_error("DEM checkpoint is truncated (self-induced velocity)");
-  std::copy(d.begin() + static_cast<long>(k), d.begin() + static_cast<long>(k + p_.self_induced.size()),
-            p_.self_induced.begin());
-  k += p_.self_induced.size();
+  // a per-particle state block: its stride (values a particle; 0: none), then its values
+  auto read_block = [&](CheckpointLayoutMismatch::Block which, std::size_t stride, std::vector<double>& values,
+                        const char* what, const char* differs) {
+    const double stored = k < d.size() ? d[k++] : -1.0;
+    if (stored != static_cast<double>(stride))
+      throw CheckpointLayoutMismatch(which, std::string("the checkpoint's ") + what + " has " +
+                                                std::to_string(static_cast<long>(stored)) +
+                                                " values per particle, this case's " + std::to_string(stride) + " (" +
+                                                differs + " from the run that wrote it)");
+    if (k + values.size() > d.size()) throw std::runtime_error(std::string("DEM checkpoint is truncated (") + what + ")");
+    std::copy(d.begin() + static_cast<long>(k), d.begin() + static_cast<long>(k + values.size()), values.begin());
+    k += values.size();
+  };
+  std::vector<double> no_history;
+  if (basset_) basset_->resize(n);  // every value is read below
+  read_block(CheckpointLayoutMismatch::Block::basset, basset_ ? basset_->stride() : 0,
+             basset_ ? basset_->values() : no_history, "Basset history",
+             "coupling.basset, coupling.basset_window or the particles' stiffness differ");
+  read_block(CheckpointLayoutMismatch::Block::self_induced, p_.self_induced_stride, p_.self_induced,
+             "self-induced-velocity state", "coupling.self_induced_correction differs");
   skin_ = d.at(k++);
   rebuilds_since_reorder_ = static_cast<long>(d.at(k++));
   list_.deserialize(std::vector<double>(d.begin() + static_cast<long>(k), d.end()), n);

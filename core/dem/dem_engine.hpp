@@ -4,6 +4,8 @@
 // benchmarks drive it directly.
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "dem/basset_history.hpp"
@@ -14,6 +16,19 @@
 #include "dem/walls.hpp"
 
 namespace demvof::dem {
+
+/// A checkpoint whose per-particle state blocks (the Basset history, the coupling's
+/// self-induced velocity) have another layout than this engine's: the case changed a
+/// setting the checkpoint depends on. `block` says which, for the caller to name the key.
+class CheckpointLayoutMismatch : public std::invalid_argument {
+ public:
+  enum class Block { basset, self_induced };
+  CheckpointLayoutMismatch(Block block, const std::string& what) : std::invalid_argument(what), block_(block) {}
+  Block block() const { return block_; }
+
+ private:
+  Block block_;
+};
 
 struct EngineSettings {
   Material particle;   ///< the material of type 0 (and of all, when `types` is empty)
@@ -112,6 +127,7 @@ class Engine {
   double contact_energy() const;
 
   std::vector<double> serialize() const;
+  /// Throws CheckpointLayoutMismatch when a per-particle state block's layout differs.
   void deserialize(const std::vector<double>& data);
 
  private:

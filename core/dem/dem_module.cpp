@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <random>
 #include <sstream>
-#include <stdexcept>
 
 #include "common/error.hpp"
 #include "dem/insertion.hpp"
@@ -615,9 +614,9 @@ void DemModule::restore_arrays(const CheckpointArrays& arrays) {
     if (k == "engine") {
       try {
         engine_->deserialize(v);
-      } catch (const std::invalid_argument& e) {
-        const bool self_induced = std::string(e.what()).find("self-induced") != std::string::npos;
-        throw InputError(params_.file(), 0, self_induced ? "coupling.self_induced_correction" : "coupling.basset", e.what());
+      } catch (const dem::CheckpointLayoutMismatch& e) {
+        const bool basset = e.block() == dem::CheckpointLayoutMismatch::Block::basset;
+        throw InputError(params_.file(), 0, basset ? "coupling.basset" : "coupling.self_induced_correction", e.what());
       }
       return;
     }

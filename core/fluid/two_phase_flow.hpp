@@ -168,7 +168,7 @@ class TwoPhaseFlow : public Module {
   // 1 / (1 + dt B / (eps rho)) on each face: the implicit particle drag's damping of the
   // step's velocity change, applied to the pressure correction too (see add_forces)
   std::array<std::vector<double>, 3> drag_damping_;
-  bool drag_damped_ = false;  // some face has a damping below 1 this step
+  bool drag_damped_ = false;  // the particles return a drag: the damping is in use this step
   std::vector<double> eps_old_, rhs_, kappa_, mu_cell_;
   std::array<std::vector<double>, 2> eps_sub_;
 };
