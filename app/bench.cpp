@@ -3,6 +3,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
 #include <vector>
 #include <nlohmann/json.hpp>
 
@@ -57,7 +60,7 @@ nlohmann::json bench_vof(int n, int steps) {
 // 0.19 x 0.19 x 0.25 m with six walls of the same material, gravity -z.
 // (a) dilute: random fill at solid fraction 0.04 in z < 0.149 m, 2000 timed steps at 5e-6 s;
 // (b) bed: settled at 2e-5 s until v_rms < 5 mm/s (untimed), then 2000 timed steps at 5e-6 s.
-nlohmann::json bench_dem(long n, int steps, bool bed) {
+nlohmann::json bench_dem(long n, int steps, bool bed, const std::string& bed_state) {
   dem::EngineSettings s;
   s.particle = {1200.0, 1e6, 0.25};
   s.wall = s.particle;
@@ -78,10 +81,28 @@ nlohmann::json bench_dem(long n, int steps, bool bed) {
   for (std::size_t i = 0; i < x.size(); ++i) eng.add(x[i], 0.001, static_cast<double>(i), band[i]);
   eng.prepare(5e-6);
   long settle_steps = 0;
-  if (bed) {
+  bool bed_reused = false;
+  if (bed && !bed_state.empty() && std::filesystem::exists(bed_state)) {
+    // the same settled bed as last time (settling takes minutes; the timed steps are
+    // the same): the engine's checkpoint of it, written below
+    std::ifstream in(bed_state, std::ios::binary);
+    std::vector<double> d(static_cast<std::size_t>(std::filesystem::file_size(bed_state)) / sizeof(double));
+    in.read(reinterpret_cast<char*>(d.data()), static_cast<std::streamsize>(d.size() * sizeof(double)));
+    if (!in || d.empty() || d[0] != static_cast<double>(n))
+      throw std::runtime_error("bench dem: " + bed_state + " is not a settled bed of " + std::to_string(n) + " spheres");
+    eng.deserialize(d);
+    bed_reused = true;
+  } else if (bed) {
     for (int chunk = 0; chunk < 60 && (chunk < 5 || eng.rms_speed() > 0.005); ++chunk)
       for (int i = 0; i < 2000; ++i, ++settle_steps) eng.step(2e-5);
+    if (!bed_state.empty()) {
+      const auto d = eng.serialize();
+      std::ofstream out(bed_state, std::ios::binary);
+      out.write(reinterpret_cast<const char*>(d.data()), static_cast<std::streamsize>(d.size() * sizeof(double)));
+      if (!out) throw std::runtime_error("bench dem: cannot write " + bed_state);
+    }
   }
+  const long builds_before = eng.neighbor_builds();
   const auto t0 = Clock::now();
   for (int i = 0; i < steps; ++i) eng.step(5e-6);
   const double wall = seconds_since(t0);
@@ -92,8 +113,9 @@ nlohmann::json bench_dem(long n, int steps, bool bed) {
   j["wall_s"] = wall;
   j["particle_steps_per_s"] = static_cast<double>(eng.particles().size()) * steps / wall;
   j["contacts_per_particle"] = 2.0 * static_cast<double>(eng.stats().contacts) / static_cast<double>(eng.particles().size());
-  j["neighbor_builds"] = eng.neighbor_builds();
+  j["neighbor_builds"] = eng.neighbor_builds() - builds_before;  // in the timed steps
   if (bed) j["settle_steps"] = settle_steps;
+  if (bed) j["bed_reused"] = bed_reused;
   return j;
 }
 
@@ -384,7 +406,7 @@ int run_bench(const BenchOptions& o) {
     } else {
       for (bool bed : {false, true}) {
         if ((bed && o.phase == "dilute") || (!bed && o.phase == "bed")) continue;
-        nlohmann::json b = bench_dem(o.particles, o.steps, bed);
+        nlohmann::json b = bench_dem(o.particles, o.steps, bed, o.bed_state);
         b["threads"] = t;
         out["benchmarks"].push_back(b);
       }

@@ -41,6 +41,8 @@ struct BenchOptions {
   int steps = 20;
   long particles = 50000;
   std::string phase = "both";  ///< dem: dilute, bed or both
+  /// dem: file of the settled bed; read when it exists (settling skipped), else written after settling
+  std::string bed_state;
   bool cells_set = false, steps_set = false;  ///< given on the command line
   double end_time = 0.25;      ///< fluid: simulated end of the dam break; catalyst: of the case
   bool end_set = false;

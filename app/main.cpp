@@ -46,6 +46,8 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("name", bench.name, "Benchmark: vof, dem, fluid, pressure, stirred-tank, turbulence, coupling, catalyst")->required();
   bench_cmd->add_option("--particles", bench.particles, "Spheres of the dem benchmark")->check(CLI::PositiveNumber);
   bench_cmd->add_option("--phase", bench.phase, "dem: dilute, bed or both")->check(CLI::IsMember({"dilute", "bed", "both"}));
+  bench_cmd->add_option("--bed-state", bench.bed_state,
+                        "dem: settled bed to reuse (read when the file exists, written after settling otherwise)");
   bench_cmd->add_option("--threads", bench.threads, "OpenMP threads")->check(CLI::PositiveNumber);
   bench_cmd->add_flag("--json", bench.json, "One JSON object on stdout");
   auto* cells_opt = bench_cmd->add_option("--cells", bench.cells, "Cells per axis (vof; fluid: the larger box, default 128; turbulence: the tank across, default 50)")->check(CLI::Range(8, 1024));
