@@ -114,6 +114,8 @@ nlohmann::json bench_dem(long n, int steps, bool bed, const std::string& bed_sta
   j["particle_steps_per_s"] = static_cast<double>(eng.particles().size()) * steps / wall;
   j["contacts_per_particle"] = 2.0 * static_cast<double>(eng.stats().contacts) / static_cast<double>(eng.particles().size());
   j["neighbor_builds"] = eng.neighbor_builds() - builds_before;  // in the timed steps
+  j["listed_pairs_per_particle"] = static_cast<double>(eng.neighbor_pairs()) / static_cast<double>(eng.particles().size());
+  j["wall_contacts_per_particle"] = static_cast<double>(eng.stats().wall_contacts) / static_cast<double>(eng.particles().size());
   if (bed) j["settle_steps"] = settle_steps;
   if (bed) j["bed_reused"] = bed_reused;
   return j;

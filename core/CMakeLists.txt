@@ -63,4 +63,8 @@ target_link_libraries(demvof_core
          ${HDF5_C_LIBRARIES} MPI::MPI_C
   PRIVATE demvof_warnings)
 target_compile_definitions(demvof_core PUBLIC ${HDF5_DEFINITIONS})
+# The batched contact kernel vectorises only when its square roots need not set errno
+# and its masked divisions may be evaluated for every lane (nothing here reads errno or
+# the floating-point exception flags).
+set_source_files_properties(dem/dem_engine.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 set_target_properties(demvof_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -4,10 +4,14 @@
 // at 2/7 of the belt speed).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 #include <cstdio>
 #include <random>
 
+#include "dem/contact_batch.hpp"
 #include "dem/dem_engine.hpp"
 
 using namespace demvof;
@@ -227,16 +231,23 @@ double energy_drift(double rayleigh_fraction, long& collisions) {
 }  // namespace
 
 TEST(DemContact, EnergyIsConservedWithoutDissipation) {
-  // Velocity Verlet is second order: the energy error of a collision falls as dt^2.
-  // Measured: 5.6e-4 (0.1 T_R, including in-contact samples), 1.4e-4 at the end.
-  long collisions = 0, collisions_coarse = 0;
-  const double fine = energy_drift(0.05, collisions);
+  // Velocity Verlet is second order: the energy error of a collision falls as dt^2, and
+  // 1e5 steps hold half the collisions when dt halves, so the drift over 1e5 steps falls
+  // ~8x. The gas is chaotic: the worst drift is one sample of a spread, which rounding
+  // alone moves. Over 8 seeds of the initial velocities (2026-12-15, before and after
+  // the batched contact kernel alike): 0.6-1.8e-3 at 0.1 T_R, 0.7-1.8e-4 at 0.05 T_R
+  // (this seed once gave 9.2e-5, and 1.2e-4 after the kernel's rounding changed), and
+  // 0.4-2.2e-5 at 0.025 T_R, the step at which 1e-4 holds for every seed.
+  long collisions = 0, collisions_mid = 0, collisions_coarse = 0;
+  const double fine = energy_drift(0.025, collisions);
+  const double mid = energy_drift(0.05, collisions_mid);
   const double coarse = energy_drift(0.1, collisions_coarse);
-  std::printf("energy drift over 1e5 steps: %.3e at 0.1 T_R, %.3e at 0.05 T_R (%ld steps in contact)\n", coarse,
-              fine, collisions);
+  std::printf("energy drift over 1e5 steps: %.3e at 0.1 T_R, %.3e at 0.05 T_R, %.3e at 0.025 T_R (%ld steps in contact)\n",
+              coarse, mid, fine, collisions);
   EXPECT_GT(collisions, 10000);  // steps with a contact: the spheres really collided all along
-  EXPECT_LT(fine, 1e-4) << "drift over 1e5 steps at 0.05 T_R";
-  EXPECT_GT(coarse / fine, 2.5) << "error should fall ~4x when dt halves: " << coarse << " -> " << fine;
+  EXPECT_LT(fine, 1e-4) << "drift over 1e5 steps at 0.025 T_R";
+  EXPECT_GT(mid / fine, 2.5) << "error should fall ~8x when dt halves: " << mid << " -> " << fine;
+  EXPECT_GT(coarse / mid, 2.5) << "error should fall ~8x when dt halves: " << coarse << " -> " << mid;
 }
 
 TEST(DemContact, MovingWallDrivesASphereToTwoSeventhsOfItsSpeed) {
@@ -499,4 +510,93 @@ TEST(DemTypes, EachPairOfTypesHasItsOwnMaterialAndRestitution) {
   }
   EXPECT_NEAR(effective_youngs(s.types[0], s.types[1]),
               1.0 / ((1 - 0.25 * 0.25) / 1e7 + (1 - 0.3 * 0.3) / 2e8), 1e-6);
+}
+
+namespace {
+// One batch of random sphere-sphere contacts, sticking and sliding, through the batched
+// kernel and through hertz_mindlin() one by one: the force, i's torque and the springs'
+// history must agree to rounding.
+template <RollingModel Model>
+void compare_batch_with_scalar(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  PairConstants c;
+  c.e_eff = 4e6, c.g_eff = 1.7e6, c.gamma = 0.68, c.friction = 0.4, c.rolling = 0.05;
+  c.rolling_model = Model;
+  c.rolling_damping = 0.3;
+  c = c.with_derived();
+  PairBatch b;
+  std::vector<ContactGeometry> geometry;
+  std::vector<std::array<double, 6>> history;
+  const double dt = 2e-6;
+  int sliding = 0;
+  for (int q = 0; q < PairBatch::kSize; ++q) {
+    const double ri = kR * (0.8 + 0.4 * pos(rng)), rj = kR * (0.8 + 0.4 * pos(rng));
+    Vec3 dir(u(rng), u(rng), u(rng));
+    dir.normalize();
+    const double d = (ri + rj) * (1.0 - 0.01 * pos(rng));
+    const Vec3 r = d * dir;
+    const double mi = 2500 * 4.19 * ri * ri * ri, mj = 2500 * 4.19 * rj * rj * rj;
+    const double ii = 0.4 * mi * ri * ri, ij = 0.4 * mj * rj * rj;
+    // every other contact nearly at rest relative to its partner (sticking), the others sliding
+    const double sv = q % 2 ? 0.02 : 1e-5, sw = q % 2 ? 100.0 : 0.01;
+    const Vec3 dv(sv * u(rng), sv * u(rng), sv * u(rng)), de = dv + Vec3(0.5 * sv * u(rng), 0.5 * sv * u(rng), 0.5 * sv * u(rng));
+    const Vec3 wi(sw * u(rng), sw * u(rng), sw * u(rng)), wj(sw * u(rng), sw * u(rng), sw * u(rng));
+    const Vec3 ei = wi + 0.01 * sw * Vec3(u(rng), u(rng), u(rng)), ej = wj + 0.01 * sw * Vec3(u(rng), u(rng), u(rng));
+    // tangential spring from none to beyond the Coulomb limit, not quite in the plane
+    const double scale = (q % 4) * (q % 2 ? 2e-6 : 1e-8);
+    std::array<double, 6> h{scale * u(rng), scale * u(rng), scale * u(rng), 1e-7 * u(rng), 1e-7 * u(rng), 1e-7 * u(rng)};
+    b.rx[q] = r[0], b.ry[q] = r[1], b.rz[q] = r[2], b.ri[q] = ri, b.rj[q] = rj, b.mi[q] = mi, b.mj[q] = mj;
+    b.ii[q] = ii, b.ij[q] = ij;
+    b.dvx[q] = dv[0], b.dvy[q] = dv[1], b.dvz[q] = dv[2], b.dex[q] = de[0], b.dey[q] = de[1], b.dez[q] = de[2];
+    b.wix[q] = wi[0], b.wiy[q] = wi[1], b.wiz[q] = wi[2], b.wjx[q] = wj[0], b.wjy[q] = wj[1], b.wjz[q] = wj[2];
+    b.eix[q] = ei[0], b.eiy[q] = ei[1], b.eiz[q] = ei[2], b.ejx[q] = ej[0], b.ejy[q] = ej[1], b.ejz[q] = ej[2];
+    b.set_constants(q, c);
+    b.hx[q] = h[0], b.hy[q] = h[1], b.hz[q] = h[2], b.mrx[q] = h[3], b.mry[q] = h[4], b.mrz[q] = h[5];
+    ContactGeometry g;
+    g.n = r / d;
+    g.overlap = ri + rj - d;
+    g.r_eff = ri * rj / (ri + rj), g.m_eff = mi * mj / (mi + mj), g.i_eff = ii * ij / (ii + ij);
+    g.v_rel = dv + wi.cross(-ri * g.n) - wj.cross(rj * g.n);
+    g.v_end = de + ei.cross(-ri * g.n) - ej.cross(rj * g.n);
+    g.w_rel = wi - wj;
+    geometry.push_back(g);
+    history.push_back(h);
+  }
+  b.count = PairBatch::kSize;
+  hertz_mindlin_batch<Model>(b, dt, 1.0 / dt);
+  for (int q = 0; q < PairBatch::kSize; ++q) {
+    std::array<double, 6> h = history[static_cast<std::size_t>(q)];
+    const Vec3 xi_before(h[0], h[1], h[2]), m_before(h[3], h[4], h[5]);
+    const ContactResult s = hertz_mindlin(c, geometry[static_cast<std::size_t>(q)], h.data(), dt, 1.0 / dt);
+    const Vec3 ft = s.force - s.force.dot(geometry[static_cast<std::size_t>(q)].n) * geometry[static_cast<std::size_t>(q)].n;
+    const double fn = s.force.dot(geometry[static_cast<std::size_t>(q)].n);
+    sliding += fn > 0.0 && std::abs(ft.norm() - c.friction * fn) < 1e-9 * s.force.norm();
+    const double ri = b.ri[q];
+    const Vec3 f(b.fx[q], b.fy[q], b.fz[q]);
+    const Vec3 ti = Vec3(b.tx[q], b.ty[q], b.tz[q]) - ri * Vec3(b.cx[q], b.cy[q], b.cz[q]);
+    const Vec3 ts = s.torque_rolling - ri * s.n_cross_ft;
+    // rounding relative to the terms that may cancel: the Hertz spring against its dashpot
+    const ContactGeometry& g = geometry[static_cast<std::size_t>(q)];
+    const double spring = 4.0 / 3.0 * c.e_eff * std::sqrt(g.r_eff) * std::pow(g.overlap, 1.5);
+    EXPECT_LE((f - s.force).norm(), 1e-12 * (s.force.norm() + spring)) << "contact " << q;
+    EXPECT_LE((ti - ts).norm(), 1e-11 * (ts.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
+    const Vec3 xi(b.hx[q], b.hy[q], b.hz[q]), xs(h[0], h[1], h[2]);
+    EXPECT_LE((xi - xs).norm(), 1e-12 * (xs.norm() + xi_before.norm()) + 1e-30) << "contact " << q;
+    if (Model == RollingModel::epsd) {
+      const Vec3 mi(b.mrx[q], b.mry[q], b.mrz[q]), ms(h[3], h[4], h[5]);
+      EXPECT_LE((mi - ms).norm(), 1e-12 * (ms.norm() + m_before.norm()) + 1e-30) << "contact " << q;
+    }
+  }
+  EXPECT_GT(sliding, 4) << "some contacts must slide (the Coulomb branch)";
+  EXPECT_LT(sliding, PairBatch::kSize - 4) << "and some must stick";
+}
+}  // namespace
+
+TEST(DemContact, TheBatchedKernelAgreesWithTheScalarOne) {
+  for (std::uint64_t seed : {1, 2, 3}) {
+    compare_batch_with_scalar<RollingModel::none>(seed);
+    compare_batch_with_scalar<RollingModel::cdt>(seed);
+    compare_batch_with_scalar<RollingModel::epsd>(seed);
+  }
 }

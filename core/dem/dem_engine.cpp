@@ -1,5 +1,7 @@
 #include "dem/dem_engine.hpp"
 
+#include "dem/contact_batch.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -23,9 +25,29 @@ PairConstants make_constants(const Material& a, const Material& b, const Interac
   c.rolling = in.rolling_friction;
   c.rolling_model = rm;
   c.rolling_damping = rolling_damping;
-  return c;
+  return c.with_derived();
 }
 inline Vec3 load(const std::vector<double>& a, std::size_t i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
+
+// The batch kernel for the vector units this machine has (AVX-512, AVX2 with FMA, or
+// the SSE2 of every x86-64), chosen when the program starts: one portable binary.
+#define DEMVOF_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+DEMVOF_VECTOR_CLONES void batch_without_rolling(PairBatch& b, double dt, double inv_dt) {
+  hertz_mindlin_batch<RollingModel::none>(b, dt, inv_dt);
+}
+DEMVOF_VECTOR_CLONES void batch_cdt(PairBatch& b, double dt, double inv_dt) {
+  hertz_mindlin_batch<RollingModel::cdt>(b, dt, inv_dt);
+}
+DEMVOF_VECTOR_CLONES void batch_epsd(PairBatch& b, double dt, double inv_dt) {
+  hertz_mindlin_batch<RollingModel::epsd>(b, dt, inv_dt);
+}
+void evaluate_batch(PairBatch& batch, double dt, double inv_dt, RollingModel model) {
+  switch (model) {
+    case RollingModel::none: batch_without_rolling(batch, dt, inv_dt); break;
+    case RollingModel::cdt: batch_cdt(batch, dt, inv_dt); break;
+    case RollingModel::epsd: batch_epsd(batch, dt, inv_dt); break;
+  }
+}
 }  // namespace
 
 Engine::Engine(EngineSettings s) : s_(s) {
@@ -46,6 +68,7 @@ Engine::Engine(EngineSettings s) : s_(s) {
                                  s.rolling_model, s.rolling_damping));
   }
   list_.set_periodic(s.periodic);
+  list_.set_history_stride(s.rolling_model == RollingModel::epsd ? kHistory : kTangentialHistory);
 }
 
 std::size_t Engine::add(const Vec3& x, double radius, double id, double band, const Vec3& v, int type) {
@@ -56,7 +79,7 @@ std::size_t Engine::add(const Vec3& x, double radius, double id, double band, co
   if (prepared_) {
     // added during the run (rain): no wall history yet; the list is rebuilt on the next
     // step (its position record no longer matches the particle count)
-    wall_history_.resize(kHistory * walls_.size() * p_.size(), 0.0);
+    for (auto& h : wall_history_) h.resize(kHistory * p_.size(), 0.0);
     if (basset_) basset_->resize(p_.size());
     p_.f[3 * slot + 2] = mass * s_.gravity[2];
     p_.f[3 * slot] = mass * s_.gravity[0];
@@ -75,6 +98,7 @@ void Engine::add_wall(const Wall& w) {
   if (w.kind == Wall::Kind::distance_field && !w.field) throw std::invalid_argument("a distance-field wall needs its field");
   walls_.push_back(w);
   walls_.back().set_time(time_);
+  if (prepared_) wall_history_.emplace_back(kHistory * p_.size(), 0.0);  // a wall added during the run
 }
 
 bool Engine::clear_of_walls(const Vec3& x, double r) const {
@@ -95,8 +119,11 @@ void Engine::prepare(double dt) {
   for (double r : p_.radius) rmax = std::max(rmax, r);
   skin_ = s_.skin > 0.0 ? s_.skin : 0.5 * rmax;
   if (s_.periodic.any()) wrap_positions();
-  wall_history_.assign(kHistory * walls_.size() * p_.size(), 0.0);
+  wall_history_.assign(walls_.size(), std::vector<double>(kHistory * p_.size(), 0.0));
   if (basset_) basset_->resize(p_.size());
+  // no forces yet: the dashpots' first end-of-step prediction is the velocity itself
+  dv_end_.assign(3 * p_.size(), 0.0);
+  dw_end_.assign(3 * p_.size(), 0.0);
   rebuild();
   compute_forces(dt);
   prepared_ = true;
@@ -112,13 +139,20 @@ void Engine::rebuild() {
     for (double r : p_.radius) rmax = std::max(rmax, r);
     const auto perm = NeighborList::cell_order(p_, 2.0 * rmax + skin_, s_.periodic);
     p_.permute(perm);
-    std::vector<double> wh(wall_history_.size());
-    const std::size_t nw = walls_.size();
-    for (std::size_t s = 0; s < n; ++s)
-      std::copy(&wall_history_[kHistory * nw * perm[s]], &wall_history_[kHistory * nw * perm[s]] + kHistory * nw,
-                &wh[kHistory * nw * s]);
-    wall_history_.swap(wh);
+    for (auto& h : wall_history_) {
+      std::vector<double> moved(kHistory * n);
+      for (std::size_t s = 0; s < n; ++s)
+        std::copy(&h[kHistory * perm[s]], &h[kHistory * perm[s]] + kHistory, &moved[kHistory * s]);
+      h.swap(moved);
+    }
     if (basset_) basset_->permute(perm);
+    for (auto* a : {&dv_end_, &dw_end_}) {
+      a->resize(3 * n, 0.0);
+      std::vector<double> moved(3 * n);
+      for (std::size_t q = 0; q < n; ++q)
+        for (int c = 0; c < 3; ++c) moved[3 * q + c] = (*a)[3 * perm[q] + c];
+      a->swap(moved);
+    }
     wall_mask_.resize(n, 0);  // spheres added since the last force evaluation touch no wall yet
     {
       std::vector<std::uint16_t> wm(n);
@@ -129,6 +163,56 @@ void Engine::rebuild() {
     rebuilds_since_reorder_ = 0;
   }
   list_.build(p_, skin_, previous);
+  find_wall_candidates();
+}
+
+void Engine::find_wall_candidates() {
+  // Until the next rebuild no sphere moves more than half the skin from where it stood
+  // at this build (NeighborList::needs_rebuild), and the gap to a plane or to the
+  // vessel cylinder changes at most by the distance moved: a wall farther than
+  // r + skin/2 now cannot be touched before then. Such a wall is skipped in the force
+  // loop; the turning distance fields and the head (cut off at its join, so the gap
+  // jumps there) are checked for every sphere and step.
+  const std::size_t n = p_.size(), nw = walls_.size();
+  const std::vector<double>& xb = list_.positions_at_build();
+  wall_candidates_.assign(n, 0);
+  candidates_for_walls_ = nw;
+  if (xb.size() != 3 * n) {  // not built for these particles: every wall, every sphere
+    wall_candidates_.assign(n, static_cast<std::uint16_t>((1u << nw) - 1u));
+    return;
+  }
+  std::uint32_t always = 0;
+  std::vector<std::size_t> screened;
+  for (std::size_t w = 0; w < nw; ++w) {
+    const Wall& wl = walls_[w];
+    bool along_periodic = false;  // a wrap through a periodic side moves the sphere a period
+    for (int a = 0; a < 3; ++a)
+      if (s_.periodic.on[a] && (wl.kind != Wall::Kind::plane || wl.normal[a] != 0.0) &&
+          !(wl.kind == Wall::Kind::cylinder && a == 2))
+        along_periodic = true;
+    if ((wl.kind == Wall::Kind::plane || wl.kind == Wall::Kind::cylinder) && !along_periodic) screened.push_back(w);
+    else always |= 1u << w;
+  }
+  const double margin = 0.5 * skin_ * (1.0 + 1e-9);  // and the rounding of the two gaps
+  const long nl = static_cast<long>(n);
+#pragma omp parallel for schedule(static) if (nl >= kParallelParticles)
+  for (long ii = 0; ii < nl; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const Vec3 x(xb[3 * i], xb[3 * i + 1], xb[3 * i + 2]);
+    std::uint32_t bits = always;
+    for (std::size_t w : screened) {
+      const Wall& wl = walls_[w];
+      double gap;
+      if (wl.kind == Wall::Kind::plane) {
+        gap = (x - wl.point).dot(wl.normal);
+      } else {  // the whole cylinder's gap, its lower cut-off z_min ignored
+        const double dx = x[0] - wl.point[0], dy = x[1] - wl.point[1];
+        gap = wl.radius - std::sqrt(dx * dx + dy * dy);
+      }
+      if (gap < p_.radius[i] + margin) bits |= 1u << w;
+    }
+    wall_candidates_[i] = static_cast<std::uint16_t>(bits);
+  }
 }
 
 void Engine::set_time(double t) {
@@ -140,14 +224,14 @@ void Engine::compute_forces(double dt) {
   const long n = static_cast<long>(p_.size());
   const std::size_t nw = walls_.size();
   if (wall_mask_.size() != p_.size()) wall_mask_.resize(p_.size(), 0);
+  if (dv_end_.size() != 3 * p_.size()) dv_end_.resize(3 * p_.size(), 0.0), dw_end_.resize(3 * p_.size(), 0.0);
+  if (wall_candidates_.size() != p_.size() || candidates_for_walls_ != nw) find_wall_candidates();
   for (auto& w : walls_) w.set_time(time_);  // turning walls stand where they are at this time
-  // the last forces, kept for the dashpots' end-of-step velocity (ContactGeometry::dv_end)
-  f_prev_.swap(p_.f);
-  t_prev_.swap(p_.t);
   p_.f.resize(3 * p_.size());
   p_.t.resize(3 * p_.size());
-  if (f_prev_.size() != p_.f.size()) f_prev_.assign(p_.f.size(), 0.0), t_prev_.assign(p_.t.size(), 0.0);
-  const double half = 0.5 * dt;
+  const double inv_dt = 1.0 / dt;
+  const bool epsd = s_.rolling_model == RollingModel::epsd;  // the list keeps a rolling spring
+  const auto history_stride = static_cast<std::size_t>(list_.history_stride());
   long contacts = 0, wall_contacts = 0;
   double max_overlap = 0.0;
   const bool periodic = s_.periodic.any();
@@ -172,83 +256,122 @@ void Engine::compute_forces(double dt) {
     const long chunk = (n + nthreads - 1) / nthreads;
     const auto lo = static_cast<std::size_t>(std::min(n, chunk * tid));
     const auto hi = static_cast<std::size_t>(std::min(n, chunk * (tid + 1)));
+    PairBatch batch;
+    // evaluate the gathered contacts and scatter their forces: onto i (this chunk's) and
+    // the partner j, directly in this chunk, else through the spill list
+    const auto flush = [&] {
+      evaluate_batch(batch, dt, inv_dt, s_.rolling_model);
+      for (int q = 0; q < batch.count; ++q) {
+        const std::size_t i = batch.slot_i[q], j = batch.slot_j[q];
+        const double f[3] = {batch.fx[q], batch.fy[q], batch.fz[q]}, c[3] = {batch.cx[q], batch.cy[q], batch.cz[q]};
+        const double m[3] = {batch.tx[q], batch.ty[q], batch.tz[q]};
+        const double ri = batch.ri[q], rj = batch.rj[q];
+        for (int e = 0; e < 3; ++e) p_.f[3 * i + e] += f[e], p_.t[3 * i + e] += m[e] - ri * c[e];
+        p_.contacts[i] += 1;
+        if (j < hi) {
+          for (int e = 0; e < 3; ++e) p_.f[3 * j + e] -= f[e], p_.t[3 * j + e] -= rj * c[e] + m[e];
+          p_.contacts[j] += 1;
+        } else {
+          spill.push_back({j, Vec3(-f[0], -f[1], -f[2]), Vec3(-rj * c[0] - m[0], -rj * c[1] - m[1], -rj * c[2] - m[2])});
+        }
+        double* h = batch.history[q];
+        h[0] = batch.hx[q], h[1] = batch.hy[q], h[2] = batch.hz[q];
+        if (epsd) h[3] = batch.mrx[q], h[4] = batch.mry[q], h[5] = batch.mrz[q];
+        const double diameter = 2.0 * std::min(ri, rj);  // divides only on a new largest overlap
+        if (batch.overlap[q] > max_overlap * diameter) max_overlap = batch.overlap[q] / diameter;
+      }
+      contacts += batch.count;
+      batch.count = 0;
+    };
     for (std::size_t i = lo; i < hi; ++i)
       for (int q = 0; q < 3; ++q) p_.f[3 * i + q] = p_.mass[i] * s_.gravity[q], p_.t[3 * i + q] = 0.0, p_.contacts[i] = 0.0;
 #pragma omp barrier
     for (std::size_t i = lo; i < hi; ++i) {
-      const Vec3 xi = load(p_.x, i), vi = load(p_.v, i), wi = load(p_.w, i);
-      const double ri = p_.radius[i], mi = p_.mass[i], Ii = p_.inertia[i];
-      // half a step of the last accelerations: v and w at the step's end, predicted
-      const Vec3 ai = (half / mi) * load(f_prev_, i), alpha_i = (half / Ii) * load(t_prev_, i);
+      const Vec3 xi = load(p_.x, i);
+      const double ri = p_.radius[i];
+      // i's motion, read at its first contact (most spheres of a dilute phase have none):
+      // v, w, and both at the step's end, predicted (half a step of the last accelerations)
+      Vec3 vi, wi, vi_end, wi_end;
+      double mi = 0.0, Ii = 0.0;
+      bool motion_read = false;
+      const auto read_motion = [&] {
+        if (motion_read) return;
+        vi = load(p_.v, i), wi = load(p_.w, i);
+        vi_end = vi + load(dv_end_, i), wi_end = wi + load(dw_end_, i);
+        mi = p_.mass[i], Ii = p_.inertia[i];
+        motion_read = true;
+      };
       const auto ti = static_cast<std::size_t>(p_.type[i]);
       const PairConstants* pair_row = &pp_[ti * nt_types];
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
       double nc = 0;
       for (std::size_t k = list_.begin(i); k < list_.end(i); ++k) {
         const std::size_t j = list_.neighbor(k);
-        Vec3 r = xi - load(p_.x, j);
-        if (periodic) s_.periodic.nearest_image(r.data());
+        double r[3] = {xi[0] - p_.x[3 * j], xi[1] - p_.x[3 * j + 1], xi[2] - p_.x[3 * j + 2]};
+        if (periodic) s_.periodic.nearest_image(r);
         const double rj = p_.radius[j];
-        const double d2 = r.squaredNorm(), rs = ri + rj;
-        double* h = list_.history(k);
+        const double d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2], rs = ri + rj;
         if (d2 >= rs * rs) {
-          std::fill(h, h + kHistory, 0.0);  // contact lost: the springs relax
+          if (list_.holds_history(k)) {  // contact lost: the springs relax
+            double* h = list_.history(k);
+            std::fill(h, h + history_stride, 0.0);
+            list_.set_holds_history(k, false);
+          }
           continue;
         }
-        const double d = std::sqrt(d2);
-        ContactGeometry g;
-        g.n = r / d;
-        g.overlap = rs - d;
-        g.r_eff = ri * rj / rs;
-        g.m_eff = mi * p_.mass[j] / (mi + p_.mass[j]);
-        g.i_eff = Ii * p_.inertia[j] / (Ii + p_.inertia[j]);
-        g.r_i = ri;
-        const Vec3 wj = load(p_.w, j);
-        g.v_rel = vi - load(p_.v, j) + wi.cross(-ri * g.n) - wj.cross(rj * g.n);
-        g.w_rel = wi - wj;
-        g.dv_end = ai - (half / p_.mass[j]) * load(f_prev_, j) + alpha_i.cross(-ri * g.n) -
-                   ((half / p_.inertia[j]) * load(t_prev_, j)).cross(rj * g.n);
-        const ContactResult c = hertz_mindlin(pair_row[static_cast<std::size_t>(p_.type[j])], g, h, dt);
-        f += c.force;
-        t += c.torque_tangential + c.torque_rolling;
-        const Vec3 tj = (rj / ri) * c.torque_tangential - c.torque_rolling;
-        if (j < hi) {
-          for (int q = 0; q < 3; ++q) p_.f[3 * j + q] -= c.force[q], p_.t[3 * j + q] += tj[q];
-          p_.contacts[j] += 1;
-        } else {
-          spill.push_back({j, -c.force, tj});
-        }
-        nc += 1;
-        ++contacts;
-        max_overlap = std::max(max_overlap, g.overlap / (2.0 * std::min(ri, rj)));
+        double* h = list_.history(k);
+        list_.set_holds_history(k, true);
+        // gather the contact into the batch; it is evaluated with the next kSize - 1
+        read_motion();
+        const int q = batch.count++;
+        batch.rx[q] = r[0], batch.ry[q] = r[1], batch.rz[q] = r[2];
+        batch.ri[q] = ri, batch.rj[q] = rj, batch.mi[q] = mi, batch.mj[q] = p_.mass[j];
+        batch.ii[q] = Ii, batch.ij[q] = p_.inertia[j];
+        const std::size_t a = 3 * j;
+        const double vj[3] = {p_.v[a], p_.v[a + 1], p_.v[a + 2]}, wj[3] = {p_.w[a], p_.w[a + 1], p_.w[a + 2]};
+        batch.dvx[q] = vi[0] - vj[0], batch.dvy[q] = vi[1] - vj[1], batch.dvz[q] = vi[2] - vj[2];
+        batch.dex[q] = vi_end[0] - vj[0] - dv_end_[a], batch.dey[q] = vi_end[1] - vj[1] - dv_end_[a + 1];
+        batch.dez[q] = vi_end[2] - vj[2] - dv_end_[a + 2];
+        batch.wix[q] = wi[0], batch.wiy[q] = wi[1], batch.wiz[q] = wi[2];
+        batch.wjx[q] = wj[0], batch.wjy[q] = wj[1], batch.wjz[q] = wj[2];
+        batch.eix[q] = wi_end[0], batch.eiy[q] = wi_end[1], batch.eiz[q] = wi_end[2];
+        batch.ejx[q] = wj[0] + dw_end_[a], batch.ejy[q] = wj[1] + dw_end_[a + 1], batch.ejz[q] = wj[2] + dw_end_[a + 2];
+        batch.set_constants(q, pair_row[static_cast<std::size_t>(p_.type[j])]);
+        batch.hx[q] = h[0], batch.hy[q] = h[1], batch.hz[q] = h[2];
+        if (epsd) batch.mrx[q] = h[3], batch.mry[q] = h[4], batch.mrz[q] = h[5];
+        batch.slot_i[q] = i, batch.slot_j[q] = j, batch.history[q] = h;
+        if (batch.full()) flush();
       }
+      // the walls this sphere may touch (find_wall_candidates), and those it touched
       std::uint32_t mask = wall_mask_[i];
-      for (std::size_t w = 0; w < nw; ++w) {
+      for (std::uint32_t todo = wall_candidates_[i] | mask; todo != 0; todo &= todo - 1) {
+        const auto w = static_cast<std::size_t>(__builtin_ctz(todo));
         const std::uint32_t bit = 1u << w;
         WallContact wc;
         if (!wall_contact(walls_[w], xi, ri, wc) || wc.gap >= ri) {
           if (mask & bit) {  // contact lost since the last step: the springs relax
-            double* h = &wall_history_[kHistory * (nw * i + w)];
+            double* h = &wall_history_[w][kHistory * i];
             std::fill(h, h + kHistory, 0.0);
             mask &= ~bit;
           }
           continue;
         }
         mask |= bit;
-        double* h = &wall_history_[kHistory * (nw * i + w)];
+        read_motion();
+        double* h = &wall_history_[w][kHistory * i];
         ContactGeometry g;
         g.n = wc.normal;
         g.overlap = ri - wc.gap;
         g.r_eff = ri;
         g.m_eff = mi;
         g.i_eff = Ii;
-        g.r_i = ri;
-        g.v_rel = vi + wi.cross(-ri * g.n) - wc.velocity;
+        const Vec3 arm_i = -ri * g.n;
+        g.v_rel = vi + wi.cross(arm_i) - wc.velocity;
         g.w_rel = wi;
-        g.dv_end = ai + alpha_i.cross(-ri * g.n);
-        const ContactResult c = hertz_mindlin(pw_[ti], g, h, dt);
+        g.v_end = vi_end + wi_end.cross(arm_i) - wc.velocity;
+        const ContactResult c = hertz_mindlin(pw_[ti], g, h, dt, inv_dt);
         f += c.force;
-        t += c.torque_tangential + c.torque_rolling;
+        t += c.torque_rolling - ri * c.n_cross_ft;
         // the reaction on the wall, and its moment about the wall's point (a turning
         // wall's axis): the particles' load on an impeller
         const Vec3 arm = xi - wc.gap * wc.normal - walls_[w].point;
@@ -256,12 +379,13 @@ void Engine::compute_forces(double dt) {
         loads[w].torque -= arm.cross(c.force) + c.torque_rolling;
         nc += 1;
         ++wall_contacts;
-        max_overlap = std::max(max_overlap, g.overlap / (2.0 * ri));
+        if (g.overlap > max_overlap * 2.0 * ri) max_overlap = g.overlap / (2.0 * ri);
       }
       wall_mask_[i] = static_cast<std::uint16_t>(mask);
       for (int q = 0; q < 3; ++q) p_.f[3 * i + q] += f[q], p_.t[3 * i + q] += t[q];
       p_.contacts[i] += nc;
     }
+    flush();  // the last contacts of the chunk
 #pragma omp barrier
     // spilled reactions onto this thread's chunk, from every thread in thread order
     for (const auto& sp : spills_)
@@ -282,12 +406,20 @@ void Engine::compute_forces(double dt) {
 }
 
 template <bool Drift>
-void Engine::kick(double half_dt, double dt) {
+bool Engine::kick(double half_dt, double dt) {
   const long n = static_cast<long>(p_.size());
+  // with the drift, whether some sphere left half the skin (checked here rather than in a
+  // pass of its own over the positions)
+  const bool listed = list_.built_for(p_);
+  int moved = 0;
+  if constexpr (Drift) {
+    dv_end_.resize(3 * p_.size());
+    dw_end_.resize(3 * p_.size());
+  }
   if (fluid_coupled_) {
     BassetHistory* basset = basset_.get();
     if (basset) basset->begin_step(dt);
-#pragma omp parallel for schedule(static) if (n >= kParallelParticles)
+#pragma omp parallel for schedule(static) reduction(| : moved) if (n >= kParallelParticles)
     for (long ii = 0; ii < n; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       const std::size_t b = 3 * i;
@@ -317,6 +449,12 @@ void Engine::kick(double half_dt, double dt) {
         const Vec3 f = ur.cross(cm * wr + 2.0 * cs * spin);
         lift[0] = f[0], lift[1] = f[1], lift[2] = f[2];
       }
+      if constexpr (Drift) {
+        // the contact dashpots' end-of-step prediction (compute_forces): half a step of
+        // the last contact forces alone, as without the fluid
+        const double ip = half_dt / p_.mass[i];
+        for (std::size_t c = b; c < b + 3; ++c) dv_end_[c] = ip * p_.f[c], dw_end_[c] = iI * p_.t[c];
+      }
       for (std::size_t c = b; c < b + 3; ++c) {
         const double uf = p_.fluid_velocity[c];
         const double fh = fb ? fb[c - b] : 0.0;
@@ -324,22 +462,34 @@ void Engine::kick(double half_dt, double dt) {
         p_.w[c] = (p_.w[c] + iI * (p_.t[c] + p_.rotation_beta[i] * p_.fluid_spin[c])) * spin_relax;
         if constexpr (Drift) p_.x[c] += dt * p_.v[c];
       }
-      if constexpr (!Drift) {
+      if constexpr (Drift) {
+        if (listed) moved |= list_.moved_beyond_half_skin(&p_.x[b], i) ? 1 : 0;
+      } else {
         if (basset) basset->finish(i, kb, &p_.v[b], &p_.fluid_velocity[b], &p_.history_impulse[b]);
       }
     }
-    return;
+    return Drift && (!listed || moved != 0);
   }
-#pragma omp parallel for schedule(static) if (n >= kParallelParticles)
+#pragma omp parallel for schedule(static) reduction(| : moved) if (n >= kParallelParticles)
   for (long ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const double im = half_dt / p_.mass[i], iI = half_dt / p_.inertia[i];
     for (std::size_t c = 3 * i; c < 3 * i + 3; ++c) {
-      p_.v[c] += im * p_.f[c];
-      p_.w[c] += iI * p_.t[c];
-      if constexpr (Drift) p_.x[c] += dt * p_.v[c];
+      const double dv = im * p_.f[c], dw = iI * p_.t[c];
+      p_.v[c] += dv;
+      p_.w[c] += dw;
+      if constexpr (Drift) {
+        // the same half step of these forces predicts the step's end for the dashpots
+        dv_end_[c] = dv;
+        dw_end_[c] = dw;
+        p_.x[c] += dt * p_.v[c];
+      }
+    }
+    if constexpr (Drift) {
+      if (listed) moved |= list_.moved_beyond_half_skin(&p_.x[3 * i], i) ? 1 : 0;
     }
   }
+  return Drift && (!listed || moved != 0);
 }
 
 void Engine::wrap_positions() {
@@ -350,9 +500,9 @@ void Engine::wrap_positions() {
 
 void Engine::step(double dt) {
   // Velocity Verlet: half kick and drift, forces at the new positions, half kick.
-  kick<true>(0.5 * dt, dt);
+  const bool stale = kick<true>(0.5 * dt, dt);  // a sphere left half the skin, or some were added
   if (s_.periodic.any()) wrap_positions();
-  if (list_.needs_rebuild(p_)) rebuild();  // also after particles were added
+  if (stale) rebuild();
   time_ += dt;
   compute_forces(dt);
   kick<false>(0.5 * dt, dt);
@@ -414,8 +564,10 @@ std::vector<double> Engine::serialize() const {
   const std::size_t n = p_.size();
   d.push_back(static_cast<double>(n));
   for (const auto* a : {&p_.x, &p_.v, &p_.w, &p_.f, &p_.t, &p_.radius, &p_.mass, &p_.inertia, &p_.id, &p_.band,
-                        &p_.type, &p_.contacts, &wall_history_})
+                        &p_.type, &p_.contacts})
     d.insert(d.end(), a->begin(), a->end());
+  for (std::size_t i = 0; i < n; ++i)  // the wall history per particle, then per wall
+    for (const auto& h : wall_history_) d.insert(d.end(), &h[kHistory * i], &h[kHistory * i] + kHistory);
   // the per-particle state blocks, each its stride (0: none) first, so that a restart can
   // tell a different layout, or a block it would not read: the Basset history, then the
   // coupling's self-induced-velocity state
@@ -433,14 +585,21 @@ std::vector<double> Engine::serialize() const {
 void Engine::deserialize(const std::vector<double>& d) {
   const auto n = static_cast<std::size_t>(d.at(0));
   p_.resize(n);
-  wall_history_.assign(kHistory * walls_.size() * n, 0.0);
+  const std::size_t nw = walls_.size();
+  wall_history_.assign(nw, std::vector<double>(kHistory * n, 0.0));
   std::size_t k = 1;
   for (auto* a : {&p_.x, &p_.v, &p_.w, &p_.f, &p_.t, &p_.radius, &p_.mass, &p_.inertia, &p_.id, &p_.band,
-                  &p_.type, &p_.contacts, &wall_history_}) {
+                  &p_.type, &p_.contacts}) {
     if (k + a->size() > d.size()) throw std::runtime_error("DEM checkpoint is truncated");
     std::copy(d.begin() + static_cast<long>(k), d.begin() + static_cast<long>(k + a->size()), a->begin());
     k += a->size();
   }
+  if (k + kHistory * nw * n > d.size()) throw std::runtime_error("DEM checkpoint is truncated (wall history)");
+  for (std::size_t i = 0; i < n; ++i)
+    for (auto& h : wall_history_) {
+      std::copy(d.begin() + static_cast<long>(k), d.begin() + static_cast<long>(k + kHistory), &h[kHistory * i]);
+      k += kHistory;
+    }
   // a per-particle state block: its stride (values a particle; 0: none), then its values
   auto read_block = [&](CheckpointLayoutMismatch::Block which, std::size_t stride, std::vector<double>& values,
                         const char* what, const char* differs) {
@@ -464,14 +623,14 @@ void Engine::deserialize(const std::vector<double>& d) {
   skin_ = d.at(k++);
   rebuilds_since_reorder_ = static_cast<long>(d.at(k++));
   list_.deserialize(std::vector<double>(d.begin() + static_cast<long>(k), d.end()), n);
+  wall_candidates_.clear();  // found again from the list's build positions
   // walls in contact: those with a non-zero history (clearing a zero one is a no-op, so
   // this reproduces the uninterrupted run exactly)
   wall_mask_.assign(n, 0);
-  const std::size_t nw = walls_.size();
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t w = 0; w < nw; ++w)
       for (int q = 0; q < kHistory; ++q)
-        if (wall_history_[kHistory * (nw * i + w) + q] != 0.0) wall_mask_[i] |= static_cast<std::uint16_t>(1u << w);
+        if (wall_history_[w][kHistory * i + q] != 0.0) wall_mask_[i] |= static_cast<std::uint16_t>(1u << w);
   prepared_ = true;
 }
 

@@ -70,7 +70,6 @@ class Engine {
   int type_count() const { return static_cast<int>(materials_.size()); }
   const Material& material(int type) const { return materials_[static_cast<std::size_t>(type)]; }
   void add_wall(const Wall& w);
-  std::vector<Wall>& walls() { return walls_; }
   const std::vector<Wall>& walls() const { return walls_; }
   static constexpr std::size_t kMaxWalls = 16;
   /// Whether a sphere of radius r at x touches no wall and lies in none (insertion).
@@ -105,6 +104,8 @@ class Engine {
   const PairConstants& wall_constants(int a = 0) const { return pw_[static_cast<std::size_t>(a)]; }
   const StepStats& stats() const { return stats_; }
   long neighbor_builds() const { return list_.builds(); }
+  /// Pairs in the neighbour list (each once).
+  std::size_t neighbor_pairs() const { return list_.entries(); }
 
   /// Default and largest accepted DEM step as fractions of the Rayleigh time. Measured
   /// over the arrival phase of the contact (docs/validation.md 3): restitution within
@@ -133,9 +134,12 @@ class Engine {
  private:
   void compute_forces(double dt);
   void rebuild();
-  /// v += half_dt F/m, w += half_dt T/I, and with Drift also x += dt v.
+  /// Per particle, the walls within reach until the next rebuild.
+  void find_wall_candidates();
+  /// v += half_dt F/m, w += half_dt T/I, and with Drift also x += dt v; with Drift,
+  /// returns whether the neighbour list must be rebuilt before the forces.
   template <bool Drift>
-  void kick(double half_dt, double dt);
+  bool kick(double half_dt, double dt);
   /// Periodic sides: positions back into the box after a drift.
   void wrap_positions();
 
@@ -145,7 +149,10 @@ class Engine {
   ParticleArrays p_;
   std::vector<Wall> walls_;
   NeighborList list_;
-  std::vector<double> wall_history_;  // per particle, per wall: kHistory values
+  // per wall, per particle: kHistory values (wall by wall, so that the spheres on one
+  // wall, neighbours in the arrays, read neighbouring memory; checkpoints keep them
+  // particle by particle)
+  std::vector<std::vector<double>> wall_history_;
   struct Spill {
     std::size_t slot;
     Vec3 force, torque;
@@ -154,7 +161,12 @@ class Engine {
   std::vector<std::uint16_t> wall_mask_;    // per particle: walls in contact at the last step
   std::vector<WallLoad> thread_loads_, wall_loads_;  // per thread and wall; per wall
   double time_ = 0.0;
-  std::vector<double> f_prev_, t_prev_;  // the forces and torques of the last evaluation
+  // per particle, 3 each: half a step of the last forces' accelerations, the dashpots'
+  // prediction of v and w at the step's end (written by the first half kick)
+  std::vector<double> dv_end_, dw_end_;
+  // per particle: walls it may touch before the next rebuild (find_wall_candidates)
+  std::vector<std::uint16_t> wall_candidates_;
+  std::size_t candidates_for_walls_ = 0;
   StepStats stats_;
   double skin_ = 0.0;
   long rebuilds_since_reorder_ = 0;

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
+#include <utility>
 #include <stdexcept>
 
 namespace demvof::dem {
@@ -68,8 +70,37 @@ struct CellGrid {
 };
 }  // namespace
 
+namespace {
+/// The bits of v spread to every third place (the Morton code's share of one axis).
+std::uint64_t spread3(std::uint64_t v) {
+  v &= 0x1fffff;  // 21 bits an axis
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+}  // namespace
+
 std::vector<std::size_t> NeighborList::cell_order(const ParticleArrays& p, double cell_size, const PeriodicBox& box) {
-  return CellGrid(p, cell_size, box).sorted;
+  // Cells along a Morton (Z-order) curve: the 26 neighbours of a cell lie mostly within a
+  // few cells' particles in memory, whatever the shape of the packing. Row by row, the
+  // cell above was a whole layer of cells away (in a flat bed of 50,000 spheres, 11,000
+  // slots: megabytes of arrays between a sphere and its upper partners).
+  const CellGrid grid(p, cell_size, box);
+  const std::size_t np = p.size();
+  std::vector<std::pair<std::uint64_t, std::size_t>> keyed(np);
+  for (std::size_t i = 0; i < np; ++i) {
+    const auto c = static_cast<std::uint64_t>(grid.cell_of[i]);
+    const std::uint64_t nx = static_cast<std::uint64_t>(grid.n[0]), ny = static_cast<std::uint64_t>(grid.n[1]);
+    const std::uint64_t cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+    keyed[i] = {spread3(cx) | spread3(cy) << 1 | spread3(cz) << 2, i};
+  }
+  std::sort(keyed.begin(), keyed.end());  // ties (one cell) by slot: deterministic
+  std::vector<std::size_t> order(np);
+  for (std::size_t i = 0; i < np; ++i) order[i] = keyed[i].second;
+  return order;
 }
 
 void NeighborList::build(const ParticleArrays& p, double skin, const std::vector<std::size_t>& previous_slot) {
@@ -108,7 +139,8 @@ void NeighborList::build(const ParticleArrays& p, double skin, const std::vector
   std::vector<std::size_t> offsets(np + 1);
   std::partial_sum(count.begin(), count.end(), offsets.begin());
   std::vector<std::size_t> neighbors(offsets[np]);
-  std::vector<double> ids(offsets[np]), history(kHistory * offsets[np], 0.0);
+  const auto hs = static_cast<std::size_t>(stride_);
+  std::vector<double> ids(offsets[np]), history(hs * offsets[np], 0.0);
   // previous_slot[s] >= the old row count marks a particle added since (no history)
   const bool carry = builds_ > 0 && previous_slot.size() == np;
   const std::size_t old_rows = offsets_.size() - 1;
@@ -132,7 +164,7 @@ void NeighborList::build(const ParticleArrays& p, double skin, const std::vector
       if (old < old_rows)
         for (std::size_t o = offsets_[old]; o < offsets_[old + 1]; ++o)
         if (neighbor_ids_[o] == ids[q]) {
-          std::copy(&history_[kHistory * o], &history_[kHistory * o] + kHistory, &history[kHistory * q]);
+          std::copy(&history_[hs * o], &history_[hs * o] + hs, &history[hs * q]);
           found = true;
           break;
         }
@@ -141,7 +173,7 @@ void NeighborList::build(const ParticleArrays& p, double skin, const std::vector
       if (oldj >= old_rows) continue;
       for (std::size_t o = offsets_[oldj]; o < offsets_[oldj + 1]; ++o)
         if (neighbor_ids_[o] == p.id[i]) {
-          for (int h = 0; h < kHistory; ++h) history[kHistory * q + h] = -history_[kHistory * o + h];
+          for (std::size_t h = 0; h < hs; ++h) history[hs * q + h] = -history_[hs * o + h];
           break;
         }
     }
@@ -150,24 +182,27 @@ void NeighborList::build(const ParticleArrays& p, double skin, const std::vector
   neighbors_.swap(neighbors);
   neighbor_ids_.swap(ids);
   history_.swap(history);
+  mark_held_history();
   x_at_build_ = p.x;
   skin_ = skin;
   ++builds_;
 }
 
 bool NeighborList::needs_rebuild(const ParticleArrays& p) const {
-  if (builds_ == 0 || x_at_build_.size() != p.x.size()) return true;
-  const double lim2 = 0.25 * skin_ * skin_;
+  if (!built_for(p)) return true;
   const long n = static_cast<long>(p.size());
   int over = 0;
 #pragma omp parallel for reduction(| : over) if (n >= kParallelParticles)
-  for (long i = 0; i < n; ++i) {
-    const auto s = static_cast<std::size_t>(3 * i);
-    double r[3] = {p.x[s] - x_at_build_[s], p.x[s + 1] - x_at_build_[s + 1], p.x[s + 2] - x_at_build_[s + 2]};
-    box_.nearest_image(r);  // a sphere wrapped through a periodic side has not moved a period
-    over |= (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] > lim2) ? 1 : 0;
-  }
+  for (long i = 0; i < n; ++i) over |= moved_beyond_half_skin(&p.x[3 * static_cast<std::size_t>(i)], static_cast<std::size_t>(i)) ? 1 : 0;
   return over != 0;
+}
+
+void NeighborList::mark_held_history() {
+  const auto hs = static_cast<std::size_t>(stride_);
+  holds_.assign(neighbors_.size(), 0);
+  for (std::size_t e = 0; e < neighbors_.size(); ++e)
+    for (std::size_t h = 0; h < hs; ++h)
+      if (history_[hs * e + h] != 0.0) holds_[e] = 1;
 }
 
 std::vector<double> NeighborList::serialize() const {
@@ -198,8 +233,18 @@ void NeighborList::deserialize(const std::vector<double>& d, std::size_t particl
   for (auto& nb : neighbors_) nb = static_cast<std::size_t>(d[k++]);
   neighbor_ids_.assign(d.begin() + static_cast<long>(k), d.begin() + static_cast<long>(k + ne));
   k += ne;
-  history_.assign(d.begin() + static_cast<long>(k), d.begin() + static_cast<long>(k + kHistory * ne));
-  k += kHistory * ne;
+  // the stride it was written with (a run with the other rolling model keeps the
+  // tangential part, and the rolling springs start relaxed or are dropped)
+  const std::size_t rest = d.size() - k - 3 * np;
+  const std::size_t stored = ne > 0 ? rest / ne : static_cast<std::size_t>(stride_);
+  if (ne > 0 && (stored * ne != rest || (stored != kHistory && stored != kTangentialHistory)))
+    throw std::runtime_error("neighbour list history in the checkpoint has an unknown layout");
+  const auto hs = static_cast<std::size_t>(stride_);
+  history_.assign(hs * ne, 0.0);
+  for (std::size_t e = 0; e < ne; ++e)
+    for (std::size_t h = 0; h < std::min(hs, stored); ++h) history_[hs * e + h] = d[k + stored * e + h];
+  k += stored * ne;
+  mark_held_history();
   x_at_build_.assign(d.begin() + static_cast<long>(k), d.begin() + static_cast<long>(k + 3 * np));
 }
 

@@ -13,42 +13,67 @@
 
 namespace demvof::dem {
 
-/// Values of contact history per list entry: tangential displacement (3) and rolling
-/// spring torque (3).
+/// Values of contact history per wall contact, and per list entry with the EPSD rolling
+/// model: tangential displacement (3) and rolling spring torque (3). Without a rolling
+/// spring a list entry keeps the first 3 only (NeighborList::set_history_stride): the
+/// history is the force loop's largest stream of memory.
 constexpr int kHistory = 6;
+constexpr int kTangentialHistory = 3;
 
 class NeighborList {
  public:
   /// Periodic sides: linked cells wrap and distances are to the nearest image. Set
   /// before the first build; positions must lie in the box along periodic axes.
   void set_periodic(const PeriodicBox& box) { box_ = box; }
+  /// History values per entry (kHistory or kTangentialHistory); before the first build.
+  void set_history_stride(int values) { stride_ = values; }
+  int history_stride() const { return stride_; }
   /// Build for all particles, keeping the history of pairs that were already listed.
   /// `previous_slot[s]`: slot that particle s had at the last build (identity unless
   /// the arrays were reordered since).
   void build(const ParticleArrays& p, double skin, const std::vector<std::size_t>& previous_slot);
   /// True once some particle has moved more than half the skin since the last build.
   bool needs_rebuild(const ParticleArrays& p) const;
+  /// Whether the last build was for these particles (same count); else rebuild.
+  bool built_for(const ParticleArrays& p) const { return builds_ > 0 && x_at_build_.size() == p.x.size(); }
+  /// Whether the sphere of slot i, now at x, is more than half the skin from where it
+  /// stood at the build (for a check fused into the drift; built_for must hold).
+  bool moved_beyond_half_skin(const double* x, std::size_t i) const {
+    double r[3] = {x[0] - x_at_build_[3 * i], x[1] - x_at_build_[3 * i + 1], x[2] - x_at_build_[3 * i + 2]};
+    box_.nearest_image(r);  // a sphere wrapped through a periodic side has not moved a period
+    return r[0] * r[0] + r[1] * r[1] + r[2] * r[2] > 0.25 * skin_ * skin_;
+  }
   /// Slots in linked-cell order (for reordering the arrays); cell size as for the list.
   static std::vector<std::size_t> cell_order(const ParticleArrays& p, double cell_size, const PeriodicBox& box = {});
 
   std::size_t begin(std::size_t i) const { return offsets_[i]; }
   std::size_t end(std::size_t i) const { return offsets_[i + 1]; }
   std::size_t neighbor(std::size_t k) const { return neighbors_[k]; }
-  double* history(std::size_t k) { return &history_[kHistory * k]; }
+  double* history(std::size_t k) { return &history_[static_cast<std::size_t>(stride_) * k]; }
+  /// Whether entry k's history may be non-zero (set for a contact, cleared with its
+  /// history): an entry out of contact is zeroed only once, and otherwise not touched.
+  bool holds_history(std::size_t k) const { return holds_[k] != 0; }
+  void set_holds_history(std::size_t k, bool on) { holds_[k] = on ? 1 : 0; }
   std::size_t entries() const { return neighbors_.size(); }
   long builds() const { return builds_; }
   double skin() const { return skin_; }
+  /// Positions at the last build (no sphere is more than skin/2 from its own until the
+  /// next one).
+  const std::vector<double>& positions_at_build() const { return x_at_build_; }
 
   /// Raw arrays for checkpoints (the history must survive a restart).
   std::vector<double> serialize() const;
   void deserialize(const std::vector<double>& data, std::size_t particles);
 
  private:
+  void mark_held_history();
   std::vector<std::size_t> offsets_{0};
   std::vector<std::size_t> neighbors_;
   std::vector<double> neighbor_ids_;  // id of each listed neighbour, for history matching
   std::vector<double> history_;
+  std::vector<unsigned char> holds_;  // per entry: history possibly non-zero
   std::vector<double> x_at_build_;
+  int stride_ = kHistory;
   double skin_ = 0.0;
   long builds_ = 0;
   PeriodicBox box_;
