@@ -1,7 +1,8 @@
 #pragma once
 // Verlet neighbour list with a skin, built by linked cells. A *half* list: pair (i, j)
 // is stored once, in the row of the lower slot, so each contact is evaluated once (the
-// force loop accumulates the partner's reaction in per-thread buffers, no atomics).
+// force loop writes the partner's reaction directly when its thread owns the partner's
+// slot, else into a spill list applied after the loop: no atomics).
 // Contact history (tangential spring, rolling spring) lives with the list entry, from
 // the row owner's side, and is carried over a rebuild, matched by particle id; a pair
 // whose owner changed with a reordering gets the negated history.
