@@ -283,10 +283,13 @@ void Engine::compute_forces(double dt) {
       contacts += batch.count;
       batch.count = 0;
     };
-    for (std::size_t i = lo; i < hi; ++i)
-      for (int q = 0; q < 3; ++q) p_.f[3 * i + q] = p_.mass[i] * s_.gravity[q], p_.t[3 * i + q] = 0.0, p_.contacts[i] = 0.0;
-#pragma omp barrier
-    for (std::size_t i = lo; i < hi; ++i) {
+    // The rows run downwards, each starting its sphere's sums (gravity) before anything
+    // adds to them: a pair's reaction goes to its higher slot (half list), whose row has
+    // then already started, and a lower row's reaction comes after. So no pass of its own
+    // clears the forces first.
+    for (std::size_t i = hi; i-- > lo;) {
+      for (int q = 0; q < 3; ++q) p_.f[3 * i + q] = p_.mass[i] * s_.gravity[q], p_.t[3 * i + q] = 0.0;
+      p_.contacts[i] = 0.0;
       const Vec3 xi = load(p_.x, i);
       const double ri = p_.radius[i];
       // i's motion, read at its first contact (most spheres of a dilute phase have none):
@@ -382,8 +385,10 @@ void Engine::compute_forces(double dt) {
         if (g.overlap > max_overlap * 2.0 * ri) max_overlap = g.overlap / (2.0 * ri);
       }
       wall_mask_[i] = static_cast<std::uint16_t>(mask);
-      for (int q = 0; q < 3; ++q) p_.f[3 * i + q] += f[q], p_.t[3 * i + q] += t[q];
-      p_.contacts[i] += nc;
+      if (nc > 0) {  // the walls' share
+        for (int q = 0; q < 3; ++q) p_.f[3 * i + q] += f[q], p_.t[3 * i + q] += t[q];
+        p_.contacts[i] += nc;
+      }
     }
     flush();  // the last contacts of the chunk
 #pragma omp barrier
