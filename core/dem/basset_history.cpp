@@ -1,5 +1,7 @@
 #include "dem/basset_history.hpp"
 
+#include "dem/particles.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -59,13 +61,7 @@ void BassetHistory::resize(std::size_t n) {
   for (std::size_t i = old; i < n; ++i) values_[stride() * i] = std::numeric_limits<double>::quiet_NaN();
 }
 
-void BassetHistory::permute(const std::vector<std::size_t>& perm) {
-  const std::size_t s = stride();
-  std::vector<double> out(values_.size());
-  for (std::size_t q = 0; q < perm.size(); ++q)
-    std::copy(&values_[s * perm[q]], &values_[s * perm[q]] + s, &out[s * q]);
-  values_.swap(out);
-}
+void BassetHistory::permute(const std::vector<std::size_t>& perm) { permute_blocks(values_, perm, stride()); }
 
 void BassetHistory::begin_step(double dt) {
   tail_cached_ = dt == dt_;

@@ -99,6 +99,7 @@ void Engine::add_wall(const Wall& w) {
   walls_.push_back(w);
   walls_.back().set_time(time_);
   if (prepared_) wall_history_.emplace_back(kHistory * p_.size(), 0.0);  // a wall added during the run
+  wall_candidates_.clear();  // found again, with this wall, before the next forces
 }
 
 bool Engine::clear_of_walls(const Vec3& x, double r) const {
@@ -121,9 +122,6 @@ void Engine::prepare(double dt) {
   if (s_.periodic.any()) wrap_positions();
   wall_history_.assign(walls_.size(), std::vector<double>(kHistory * p_.size(), 0.0));
   if (basset_) basset_->resize(p_.size());
-  // no forces yet: the dashpots' first end-of-step prediction is the velocity itself
-  dv_end_.assign(3 * p_.size(), 0.0);
-  dw_end_.assign(3 * p_.size(), 0.0);
   rebuild();
   compute_forces(dt);
   prepared_ = true;
@@ -139,26 +137,10 @@ void Engine::rebuild() {
     for (double r : p_.radius) rmax = std::max(rmax, r);
     const auto perm = NeighborList::cell_order(p_, 2.0 * rmax + skin_, s_.periodic);
     p_.permute(perm);
-    for (auto& h : wall_history_) {
-      std::vector<double> moved(kHistory * n);
-      for (std::size_t s = 0; s < n; ++s)
-        std::copy(&h[kHistory * perm[s]], &h[kHistory * perm[s]] + kHistory, &moved[kHistory * s]);
-      h.swap(moved);
-    }
+    for (auto& h : wall_history_) permute_blocks(h, perm, kHistory);
     if (basset_) basset_->permute(perm);
-    for (auto* a : {&dv_end_, &dw_end_}) {
-      a->resize(3 * n, 0.0);
-      std::vector<double> moved(3 * n);
-      for (std::size_t q = 0; q < n; ++q)
-        for (int c = 0; c < 3; ++c) moved[3 * q + c] = (*a)[3 * perm[q] + c];
-      a->swap(moved);
-    }
     wall_mask_.resize(n, 0);  // spheres added since the last force evaluation touch no wall yet
-    {
-      std::vector<std::uint16_t> wm(n);
-      for (std::size_t q = 0; q < n; ++q) wm[q] = wall_mask_[perm[q]];
-      wall_mask_.swap(wm);
-    }
+    permute_blocks(wall_mask_, perm, 1);
     previous = perm;
     rebuilds_since_reorder_ = 0;
   }
@@ -168,7 +150,7 @@ void Engine::rebuild() {
 
 void Engine::find_wall_candidates() {
   // Until the next rebuild no sphere moves more than half the skin from where it stood
-  // at this build (NeighborList::needs_rebuild), and the gap to a plane or to the
+  // at this build (NeighborList::moved_beyond_half_skin), and the gap to a plane or to the
   // vessel cylinder changes at most by the distance moved: a wall farther than
   // r + skin/2 now cannot be touched before then. Such a wall is skipped in the force
   // loop; the turning distance fields and the head (cut off at its join, so the gap
@@ -176,7 +158,6 @@ void Engine::find_wall_candidates() {
   const std::size_t n = p_.size(), nw = walls_.size();
   const std::vector<double>& xb = list_.positions_at_build();
   wall_candidates_.assign(n, 0);
-  candidates_for_walls_ = nw;
   if (xb.size() != 3 * n) {  // not built for these particles: every wall, every sphere
     wall_candidates_.assign(n, static_cast<std::uint16_t>((1u << nw) - 1u));
     return;
@@ -185,12 +166,14 @@ void Engine::find_wall_candidates() {
   std::vector<std::size_t> screened;
   for (std::size_t w = 0; w < nw; ++w) {
     const Wall& wl = walls_[w];
-    bool along_periodic = false;  // a wrap through a periodic side moves the sphere a period
+    const bool plane = wl.kind == Wall::Kind::plane, cylinder = wl.kind == Wall::Kind::cylinder;
+    // a wrap through a periodic side moves the sphere a period: only a gap that does not
+    // change along the periodic axes (a plane's normal across them, the cylinder's axis
+    // along them) may be screened
+    bool across_periodic = false;
     for (int a = 0; a < 3; ++a)
-      if (s_.periodic.on[a] && (wl.kind != Wall::Kind::plane || wl.normal[a] != 0.0) &&
-          !(wl.kind == Wall::Kind::cylinder && a == 2))
-        along_periodic = true;
-    if ((wl.kind == Wall::Kind::plane || wl.kind == Wall::Kind::cylinder) && !along_periodic) screened.push_back(w);
+      if (s_.periodic.on[a] && (plane ? wl.normal[a] != 0.0 : a != 2)) across_periodic = true;
+    if ((plane || cylinder) && !across_periodic) screened.push_back(w);
     else always |= 1u << w;
   }
   const double margin = 0.5 * skin_ * (1.0 + 1e-9);  // and the rounding of the two gaps
@@ -224,8 +207,7 @@ void Engine::compute_forces(double dt) {
   const long n = static_cast<long>(p_.size());
   const std::size_t nw = walls_.size();
   if (wall_mask_.size() != p_.size()) wall_mask_.resize(p_.size(), 0);
-  if (dv_end_.size() != 3 * p_.size()) dv_end_.resize(3 * p_.size(), 0.0), dw_end_.resize(3 * p_.size(), 0.0);
-  if (wall_candidates_.size() != p_.size() || candidates_for_walls_ != nw) find_wall_candidates();
+  if (wall_candidates_.size() != p_.size()) find_wall_candidates();
   for (auto& w : walls_) w.set_time(time_);  // turning walls stand where they are at this time
   p_.f.resize(3 * p_.size());
   p_.t.resize(3 * p_.size());
@@ -300,7 +282,7 @@ void Engine::compute_forces(double dt) {
       const auto read_motion = [&] {
         if (motion_read) return;
         vi = load(p_.v, i), wi = load(p_.w, i);
-        vi_end = vi + load(dv_end_, i), wi_end = wi + load(dw_end_, i);
+        vi_end = vi + load(p_.dv_end, i), wi_end = wi + load(p_.dw_end, i);
         mi = p_.mass[i], Ii = p_.inertia[i];
         motion_read = true;
       };
@@ -333,12 +315,12 @@ void Engine::compute_forces(double dt) {
         const std::size_t a = 3 * j;
         const double vj[3] = {p_.v[a], p_.v[a + 1], p_.v[a + 2]}, wj[3] = {p_.w[a], p_.w[a + 1], p_.w[a + 2]};
         batch.dvx[q] = vi[0] - vj[0], batch.dvy[q] = vi[1] - vj[1], batch.dvz[q] = vi[2] - vj[2];
-        batch.dex[q] = vi_end[0] - vj[0] - dv_end_[a], batch.dey[q] = vi_end[1] - vj[1] - dv_end_[a + 1];
-        batch.dez[q] = vi_end[2] - vj[2] - dv_end_[a + 2];
+        batch.dex[q] = vi_end[0] - vj[0] - p_.dv_end[a], batch.dey[q] = vi_end[1] - vj[1] - p_.dv_end[a + 1];
+        batch.dez[q] = vi_end[2] - vj[2] - p_.dv_end[a + 2];
         batch.wix[q] = wi[0], batch.wiy[q] = wi[1], batch.wiz[q] = wi[2];
         batch.wjx[q] = wj[0], batch.wjy[q] = wj[1], batch.wjz[q] = wj[2];
         batch.eix[q] = wi_end[0], batch.eiy[q] = wi_end[1], batch.eiz[q] = wi_end[2];
-        batch.ejx[q] = wj[0] + dw_end_[a], batch.ejy[q] = wj[1] + dw_end_[a + 1], batch.ejz[q] = wj[2] + dw_end_[a + 2];
+        batch.ejx[q] = wj[0] + p_.dw_end[a], batch.ejy[q] = wj[1] + p_.dw_end[a + 1], batch.ejz[q] = wj[2] + p_.dw_end[a + 2];
         batch.set_constants(q, pair_row[static_cast<std::size_t>(p_.type[j])]);
         batch.hx[q] = h[0], batch.hy[q] = h[1], batch.hz[q] = h[2];
         if (epsd) batch.mrx[q] = h[3], batch.mry[q] = h[4], batch.mrz[q] = h[5];
@@ -347,8 +329,8 @@ void Engine::compute_forces(double dt) {
       }
       // the walls this sphere may touch (find_wall_candidates), and those it touched
       std::uint32_t mask = wall_mask_[i];
-      for (std::uint32_t todo = wall_candidates_[i] | mask; todo != 0; todo &= todo - 1) {
-        const auto w = static_cast<std::size_t>(__builtin_ctz(todo));
+      for (std::uint32_t unchecked = wall_candidates_[i] | mask; unchecked != 0; unchecked &= unchecked - 1) {
+        const auto w = static_cast<std::size_t>(__builtin_ctz(unchecked));  // the lowest wall left
         const std::uint32_t bit = 1u << w;
         WallContact wc;
         if (!wall_contact(walls_[w], xi, ri, wc) || wc.gap >= ri) {
@@ -417,10 +399,6 @@ bool Engine::kick(double half_dt, double dt) {
   // pass of its own over the positions)
   const bool listed = list_.built_for(p_);
   int moved = 0;
-  if constexpr (Drift) {
-    dv_end_.resize(3 * p_.size());
-    dw_end_.resize(3 * p_.size());
-  }
   if (fluid_coupled_) {
     BassetHistory* basset = basset_.get();
     if (basset) basset->begin_step(dt);
@@ -458,7 +436,7 @@ bool Engine::kick(double half_dt, double dt) {
         // the contact dashpots' end-of-step prediction (compute_forces): half a step of
         // the last contact forces alone, as without the fluid
         const double ip = half_dt / p_.mass[i];
-        for (std::size_t c = b; c < b + 3; ++c) dv_end_[c] = ip * p_.f[c], dw_end_[c] = iI * p_.t[c];
+        for (std::size_t c = b; c < b + 3; ++c) p_.dv_end[c] = ip * p_.f[c], p_.dw_end[c] = iI * p_.t[c];
       }
       for (std::size_t c = b; c < b + 3; ++c) {
         const double uf = p_.fluid_velocity[c];
@@ -485,8 +463,8 @@ bool Engine::kick(double half_dt, double dt) {
       p_.w[c] += dw;
       if constexpr (Drift) {
         // the same half step of these forces predicts the step's end for the dashpots
-        dv_end_[c] = dv;
-        dw_end_[c] = dw;
+        p_.dv_end[c] = dv;
+        p_.dw_end[c] = dw;
         p_.x[c] += dt * p_.v[c];
       }
     }

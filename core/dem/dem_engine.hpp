@@ -161,12 +161,9 @@ class Engine {
   std::vector<std::uint16_t> wall_mask_;    // per particle: walls in contact at the last step
   std::vector<WallLoad> thread_loads_, wall_loads_;  // per thread and wall; per wall
   double time_ = 0.0;
-  // per particle, 3 each: half a step of the last forces' accelerations, the dashpots'
-  // prediction of v and w at the step's end (written by the first half kick)
-  std::vector<double> dv_end_, dw_end_;
-  // per particle: walls it may touch before the next rebuild (find_wall_candidates)
+  // per particle: walls it may touch before the next rebuild (find_wall_candidates;
+  // cleared when a wall is added)
   std::vector<std::uint16_t> wall_candidates_;
-  std::size_t candidates_for_walls_ = 0;
   StepStats stats_;
   double skin_ = 0.0;
   long rebuilds_since_reorder_ = 0;

@@ -68,9 +68,7 @@ struct CellGrid {
     return m;
   }
 };
-}  // namespace
 
-namespace {
 /// The bits of v spread to every third place (the Morton code's share of one axis).
 std::uint64_t spread3(std::uint64_t v) {
   v &= 0x1fffff;  // 21 bits an axis
@@ -186,15 +184,6 @@ void NeighborList::build(const ParticleArrays& p, double skin, const std::vector
   x_at_build_ = p.x;
   skin_ = skin;
   ++builds_;
-}
-
-bool NeighborList::needs_rebuild(const ParticleArrays& p) const {
-  if (!built_for(p)) return true;
-  const long n = static_cast<long>(p.size());
-  int over = 0;
-#pragma omp parallel for reduction(| : over) if (n >= kParallelParticles)
-  for (long i = 0; i < n; ++i) over |= moved_beyond_half_skin(&p.x[3 * static_cast<std::size_t>(i)], static_cast<std::size_t>(i)) ? 1 : 0;
-  return over != 0;
 }
 
 void NeighborList::mark_held_history() {

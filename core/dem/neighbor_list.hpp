@@ -33,12 +33,11 @@ class NeighborList {
   /// `previous_slot[s]`: slot that particle s had at the last build (identity unless
   /// the arrays were reordered since).
   void build(const ParticleArrays& p, double skin, const std::vector<std::size_t>& previous_slot);
-  /// True once some particle has moved more than half the skin since the last build.
-  bool needs_rebuild(const ParticleArrays& p) const;
   /// Whether the last build was for these particles (same count); else rebuild.
   bool built_for(const ParticleArrays& p) const { return builds_ > 0 && x_at_build_.size() == p.x.size(); }
   /// Whether the sphere of slot i, now at x, is more than half the skin from where it
-  /// stood at the build (for a check fused into the drift; built_for must hold).
+  /// stood at the build: then the list must be rebuilt (the engine checks it as it
+  /// drifts the spheres; built_for must hold).
   bool moved_beyond_half_skin(const double* x, std::size_t i) const {
     double r[3] = {x[0] - x_at_build_[3 * i], x[1] - x_at_build_[3 * i + 1], x[2] - x_at_build_[3 * i + 2]};
     box_.nearest_image(r);  // a sphere wrapped through a periodic side has not moved a period

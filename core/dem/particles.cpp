@@ -24,26 +24,9 @@ std::size_t ParticleArrays::append(const double* pos, const double* vel, double 
 }
 
 void ParticleArrays::permute(const std::vector<std::size_t>& perm) {
-  const std::size_t n = perm.size();
-  std::vector<double> tmp;
-  for (auto* a : vector_arrays()) {
-    tmp.resize(3 * n);
-    for (std::size_t s = 0; s < n; ++s)
-      for (int c = 0; c < 3; ++c) tmp[3 * s + c] = (*a)[3 * perm[s] + c];
-    a->swap(tmp);
-  }
-  for (auto* a : scalar_arrays()) {
-    tmp.resize(n);
-    for (std::size_t s = 0; s < n; ++s) tmp[s] = (*a)[perm[s]];
-    a->swap(tmp);
-  }
-  const std::size_t m = self_induced_stride;
-  if (m > 0) {
-    tmp.resize(m * n);
-    for (std::size_t s = 0; s < n; ++s)
-      for (std::size_t c = 0; c < m; ++c) tmp[m * s + c] = self_induced[m * perm[s] + c];
-    self_induced.swap(tmp);
-  }
+  for (auto* a : vector_arrays()) permute_blocks(*a, perm, 3);
+  for (auto* a : scalar_arrays()) permute_blocks(*a, perm, 1);
+  if (self_induced_stride > 0) permute_blocks(self_induced, perm, self_induced_stride);
 }
 
 }  // namespace demvof::dem
