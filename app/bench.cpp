@@ -103,15 +103,21 @@ nlohmann::json bench_dem(long n, int steps, bool bed, const std::string& bed_sta
     }
   }
   const long builds_before = eng.neighbor_builds();
+  const double cpu0 = process_cpu_seconds();
   const auto t0 = Clock::now();
   for (int i = 0; i < steps; ++i) eng.step(5e-6);
   const double wall = seconds_since(t0);
+  const double cpu = process_cpu_seconds() - cpu0;
   nlohmann::json j;
   j["name"] = bed ? "bed" : "dilute";
   j["particles"] = static_cast<double>(eng.particles().size());
   j["steps"] = steps;
   j["wall_s"] = wall;
   j["particle_steps_per_s"] = static_cast<double>(eng.particles().size()) * steps / wall;
+  // CPU time of all threads over the timed steps: two builds run at once on one core
+  // (taskset) share its state of the moment, so their ratio of CPU times is an A/B
+  // comparison that a noisy shared machine does not spoil
+  j["cpu_s"] = cpu;
   j["contacts_per_particle"] = 2.0 * static_cast<double>(eng.stats().contacts) / static_cast<double>(eng.particles().size());
   j["neighbor_builds"] = eng.neighbor_builds() - builds_before;  // in the timed steps
   j["listed_pairs_per_particle"] = static_cast<double>(eng.neighbor_pairs()) / static_cast<double>(eng.particles().size());

@@ -515,69 +515,92 @@ TEST(DemTypes, EachPairOfTypesHasItsOwnMaterialAndRestitution) {
 namespace {
 // One batch of random sphere-sphere contacts, sticking and sliding, through the batched
 // kernel and through hertz_mindlin() one by one: the force, i's torque and the springs'
-// history must agree to rounding.
-template <RollingModel Model>
+// history must agree to rounding. Contact q joins spheres 2q and 2q + 1 and reads list
+// entry q; with two pair types every other contact has the second set of constants (the
+// kernel gathers them), with one they all have the first (held in registers).
+template <RollingModel Model, bool OneType>
 void compare_batch_with_scalar(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
-  PairConstants c;
-  c.e_eff = 4e6, c.g_eff = 1.7e6, c.gamma = 0.68, c.friction = 0.4, c.rolling = 0.05;
-  c.rolling_model = Model;
-  c.rolling_damping = 0.3;
-  c = c.with_derived();
+  PairConstants constants[2];
+  for (int t = 0; t < 2; ++t) {
+    PairConstants& c = constants[t];
+    c.e_eff = t ? 9e6 : 4e6, c.g_eff = t ? 3.1e6 : 1.7e6, c.gamma = t ? 0.3 : 0.68;
+    c.friction = t ? 0.25 : 0.4, c.rolling = t ? 0.1 : 0.05;
+    c.rolling_model = Model;
+    c.rolling_damping = t ? 0.0 : 0.3;
+    c = c.with_derived();
+  }
+  constexpr int n = PairBatch::kSize;
+  const std::size_t stride = Model == RollingModel::epsd ? kHistory : kTangentialHistory;
+  std::vector<double> v(6 * n), w(6 * n), dv_end(6 * n), dw_end(6 * n), mass(2 * n), inertia(2 * n);
+  std::vector<double> springs(stride * n);
   PairBatch b;
   std::vector<ContactGeometry> geometry;
   std::vector<std::array<double, 6>> history;
   const double dt = 2e-6;
   int sliding = 0;
-  for (int q = 0; q < PairBatch::kSize; ++q) {
+  const auto vec = [](const std::vector<double>& a, std::size_t s) { return Vec3(a[3 * s], a[3 * s + 1], a[3 * s + 2]); };
+  const auto set = [](std::vector<double>& a, std::size_t s, const Vec3& x) {
+    for (int e = 0; e < 3; ++e) a[3 * s + static_cast<std::size_t>(e)] = x[e];
+  };
+  for (int q = 0; q < n; ++q) {
+    const std::size_t si = 2 * static_cast<std::size_t>(q), sj = si + 1;
     const double ri = kR * (0.8 + 0.4 * pos(rng)), rj = kR * (0.8 + 0.4 * pos(rng));
     Vec3 dir(u(rng), u(rng), u(rng));
     dir.normalize();
     const double d = (ri + rj) * (1.0 - 0.01 * pos(rng));
     const Vec3 r = d * dir;
-    const double mi = 2500 * 4.19 * ri * ri * ri, mj = 2500 * 4.19 * rj * rj * rj;
-    const double ii = 0.4 * mi * ri * ri, ij = 0.4 * mj * rj * rj;
+    mass[si] = 2500 * 4.19 * ri * ri * ri, mass[sj] = 2500 * 4.19 * rj * rj * rj;
+    inertia[si] = 0.4 * mass[si] * ri * ri, inertia[sj] = 0.4 * mass[sj] * rj * rj;
     // every other contact nearly at rest relative to its partner (sticking), the others sliding
     const double sv = q % 2 ? 0.02 : 1e-5, sw = q % 2 ? 100.0 : 0.01;
-    const Vec3 dv(sv * u(rng), sv * u(rng), sv * u(rng)), de = dv + Vec3(0.5 * sv * u(rng), 0.5 * sv * u(rng), 0.5 * sv * u(rng));
-    const Vec3 wi(sw * u(rng), sw * u(rng), sw * u(rng)), wj(sw * u(rng), sw * u(rng), sw * u(rng));
-    const Vec3 ei = wi + 0.01 * sw * Vec3(u(rng), u(rng), u(rng)), ej = wj + 0.01 * sw * Vec3(u(rng), u(rng), u(rng));
+    for (std::size_t s : {si, sj}) {
+      set(v, s, sv * Vec3(u(rng), u(rng), u(rng)));
+      set(dv_end, s, 0.5 * sv * Vec3(u(rng), u(rng), u(rng)));
+      set(w, s, sw * Vec3(u(rng), u(rng), u(rng)));
+      set(dw_end, s, 0.01 * sw * Vec3(u(rng), u(rng), u(rng)));
+    }
     // tangential spring from none to beyond the Coulomb limit, not quite in the plane
     const double scale = (q % 4) * (q % 2 ? 2e-6 : 1e-8);
     std::array<double, 6> h{scale * u(rng), scale * u(rng), scale * u(rng), 1e-7 * u(rng), 1e-7 * u(rng), 1e-7 * u(rng)};
-    b.rx[q] = r[0], b.ry[q] = r[1], b.rz[q] = r[2], b.ri[q] = ri, b.rj[q] = rj, b.mi[q] = mi, b.mj[q] = mj;
-    b.ii[q] = ii, b.ij[q] = ij;
-    b.dvx[q] = dv[0], b.dvy[q] = dv[1], b.dvz[q] = dv[2], b.dex[q] = de[0], b.dey[q] = de[1], b.dez[q] = de[2];
-    b.wix[q] = wi[0], b.wiy[q] = wi[1], b.wiz[q] = wi[2], b.wjx[q] = wj[0], b.wjy[q] = wj[1], b.wjz[q] = wj[2];
-    b.eix[q] = ei[0], b.eiy[q] = ei[1], b.eiz[q] = ei[2], b.ejx[q] = ej[0], b.ejy[q] = ej[1], b.ejz[q] = ej[2];
-    b.set_constants(q, c);
-    b.hx[q] = h[0], b.hy[q] = h[1], b.hz[q] = h[2], b.mrx[q] = h[3], b.mry[q] = h[4], b.mrz[q] = h[5];
+    std::copy(h.begin(), h.begin() + static_cast<long>(stride), springs.begin() + static_cast<long>(stride * static_cast<std::size_t>(q)));
+    b.rx[q] = r[0], b.ry[q] = r[1], b.rz[q] = r[2], b.ri[q] = ri, b.rj[q] = rj;
+    b.slot_i[q] = si, b.slot_j[q] = sj, b.entry[q] = static_cast<std::size_t>(q);
+    b.pair[q] = OneType ? 0 : static_cast<std::size_t>(q % 3 == 1);
     ContactGeometry g;
     g.n = r / d;
     g.overlap = ri + rj - d;
-    g.r_eff = ri * rj / (ri + rj), g.m_eff = mi * mj / (mi + mj), g.i_eff = ii * ij / (ii + ij);
-    g.v_rel = dv + wi.cross(-ri * g.n) - wj.cross(rj * g.n);
-    g.v_end = de + ei.cross(-ri * g.n) - ej.cross(rj * g.n);
+    g.r_eff = ri * rj / (ri + rj), g.m_eff = mass[si] * mass[sj] / (mass[si] + mass[sj]);
+    g.i_eff = inertia[si] * inertia[sj] / (inertia[si] + inertia[sj]);
+    const Vec3 wi = vec(w, si), wj = vec(w, sj), ei = wi + vec(dw_end, si), ej = wj + vec(dw_end, sj);
+    g.v_rel = vec(v, si) - vec(v, sj) + wi.cross(-ri * g.n) - wj.cross(rj * g.n);
+    g.v_end = vec(v, si) + vec(dv_end, si) - vec(v, sj) - vec(dv_end, sj) + ei.cross(-ri * g.n) - ej.cross(rj * g.n);
     g.w_rel = wi - wj;
     geometry.push_back(g);
     history.push_back(h);
   }
-  b.count = PairBatch::kSize;
-  hertz_mindlin_batch<Model>(b, dt, 1.0 / dt);
-  for (int q = 0; q < PairBatch::kSize; ++q) {
+  b.count = n;
+  SphereState state;
+  state.v = v.data(), state.w = w.data(), state.dv_end = dv_end.data(), state.dw_end = dw_end.data();
+  state.mass = mass.data(), state.inertia = inertia.data();
+  state.history = springs.data(), state.history_stride = stride;
+  state.constants = constants;
+  hertz_mindlin_batch<Model, OneType>(b, state, dt, 1.0 / dt);
+  for (int q = 0; q < n; ++q) {
+    const PairConstants& c = constants[b.pair[q]];
     std::array<double, 6> h = history[static_cast<std::size_t>(q)];
     const Vec3 xi_before(h[0], h[1], h[2]), m_before(h[3], h[4], h[5]);
-    const ContactResult s = hertz_mindlin(c, geometry[static_cast<std::size_t>(q)], h.data(), dt, 1.0 / dt);
-    const Vec3 ft = s.force - s.force.dot(geometry[static_cast<std::size_t>(q)].n) * geometry[static_cast<std::size_t>(q)].n;
-    const double fn = s.force.dot(geometry[static_cast<std::size_t>(q)].n);
+    const ContactGeometry& g = geometry[static_cast<std::size_t>(q)];
+    const ContactResult s = hertz_mindlin(c, g, h.data(), dt, 1.0 / dt);
+    const Vec3 ft = s.force - s.force.dot(g.n) * g.n;
+    const double fn = s.force.dot(g.n);
     sliding += fn > 0.0 && std::abs(ft.norm() - c.friction * fn) < 1e-9 * s.force.norm();
     const double ri = b.ri[q];
     const Vec3 f(b.fx[q], b.fy[q], b.fz[q]);
     const Vec3 ti = Vec3(b.tx[q], b.ty[q], b.tz[q]) - ri * Vec3(b.cx[q], b.cy[q], b.cz[q]);
     const Vec3 ts = s.torque_rolling - ri * s.n_cross_ft;
     // rounding relative to the terms that may cancel: the Hertz spring against its dashpot
-    const ContactGeometry& g = geometry[static_cast<std::size_t>(q)];
     const double spring = 4.0 / 3.0 * c.e_eff * std::sqrt(g.r_eff) * std::pow(g.overlap, 1.5);
     EXPECT_LE((f - s.force).norm(), 1e-12 * (s.force.norm() + spring)) << "contact " << q;
     EXPECT_LE((ti - ts).norm(), 1e-11 * (ts.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
@@ -589,14 +612,17 @@ void compare_batch_with_scalar(std::uint64_t seed) {
     }
   }
   EXPECT_GT(sliding, 4) << "some contacts must slide (the Coulomb branch)";
-  EXPECT_LT(sliding, PairBatch::kSize - 4) << "and some must stick";
+  EXPECT_LT(sliding, n - 4) << "and some must stick";
 }
 }  // namespace
 
 TEST(DemContact, TheBatchedKernelAgreesWithTheScalarOne) {
   for (std::uint64_t seed : {1, 2, 3}) {
-    compare_batch_with_scalar<RollingModel::none>(seed);
-    compare_batch_with_scalar<RollingModel::cdt>(seed);
-    compare_batch_with_scalar<RollingModel::epsd>(seed);
+    compare_batch_with_scalar<RollingModel::none, true>(seed);
+    compare_batch_with_scalar<RollingModel::cdt, true>(seed);
+    compare_batch_with_scalar<RollingModel::epsd, true>(seed);
+    compare_batch_with_scalar<RollingModel::none, false>(seed);
+    compare_batch_with_scalar<RollingModel::cdt, false>(seed);
+    compare_batch_with_scalar<RollingModel::epsd, false>(seed);
   }
 }

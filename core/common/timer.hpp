@@ -1,6 +1,7 @@
 #pragma once
 // Wall-time accounting per module: the run summary reports where the time went.
 #include <chrono>
+#include <ctime>
 #include <map>
 #include <string>
 
@@ -10,6 +11,13 @@ using Clock = std::chrono::steady_clock;
 
 inline double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// CPU seconds this process has used, all threads together.
+inline double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 /// Accumulates wall seconds and call counts under a name ("vof", "output", ...).

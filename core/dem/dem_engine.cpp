@@ -32,21 +32,21 @@ inline Vec3 load(const std::vector<double>& a, std::size_t i) { return Vec3(a[3 
 // The batch kernel for the vector units this machine has (AVX-512, AVX2 with FMA, or
 // the SSE2 of every x86-64), chosen when the program starts: one portable binary.
 #define DEMVOF_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-DEMVOF_VECTOR_CLONES void batch_without_rolling(PairBatch& b, double dt, double inv_dt) {
-  hertz_mindlin_batch<RollingModel::none>(b, dt, inv_dt);
+template <RollingModel Model, bool OneType>
+DEMVOF_VECTOR_CLONES void batch_of(PairBatch& b, const SphereState& s, double dt, double inv_dt) {
+  hertz_mindlin_batch<Model, OneType>(b, s, dt, inv_dt);
 }
-DEMVOF_VECTOR_CLONES void batch_cdt(PairBatch& b, double dt, double inv_dt) {
-  hertz_mindlin_batch<RollingModel::cdt>(b, dt, inv_dt);
-}
-DEMVOF_VECTOR_CLONES void batch_epsd(PairBatch& b, double dt, double inv_dt) {
-  hertz_mindlin_batch<RollingModel::epsd>(b, dt, inv_dt);
-}
-void evaluate_batch(PairBatch& batch, double dt, double inv_dt, RollingModel model) {
+template <bool OneType>
+void evaluate_batch_of(PairBatch& batch, const SphereState& s, double dt, double inv_dt, RollingModel model) {
   switch (model) {
-    case RollingModel::none: batch_without_rolling(batch, dt, inv_dt); break;
-    case RollingModel::cdt: batch_cdt(batch, dt, inv_dt); break;
-    case RollingModel::epsd: batch_epsd(batch, dt, inv_dt); break;
+    case RollingModel::none: batch_of<RollingModel::none, OneType>(batch, s, dt, inv_dt); break;
+    case RollingModel::cdt: batch_of<RollingModel::cdt, OneType>(batch, s, dt, inv_dt); break;
+    case RollingModel::epsd: batch_of<RollingModel::epsd, OneType>(batch, s, dt, inv_dt); break;
   }
+}
+void evaluate_batch(PairBatch& batch, const SphereState& s, double dt, double inv_dt, RollingModel model, bool one_type) {
+  if (one_type) evaluate_batch_of<true>(batch, s, dt, inv_dt, model);
+  else evaluate_batch_of<false>(batch, s, dt, inv_dt, model);
 }
 }  // namespace
 
@@ -239,24 +239,47 @@ void Engine::compute_forces(double dt) {
     const auto lo = static_cast<std::size_t>(std::min(n, chunk * tid));
     const auto hi = static_cast<std::size_t>(std::min(n, chunk * (tid + 1)));
     PairBatch batch;
+    // The arrays as raw pointers private to the thread (in registers, not reloaded
+    // through the shared particle arrays after each store).
+    const double* const x = p_.x.data();
+    const double* const v = p_.v.data();
+    const double* const w = p_.w.data();
+    const double* const dv_end = p_.dv_end.data();
+    const double* const dw_end = p_.dw_end.data();
+    const double* const radius = p_.radius.data();
+    const double* const mass = p_.mass.data();
+    const double* const inertia = p_.inertia.data();
+    const double* const type = p_.type.data();
+    double* const force = p_.f.data();
+    double* const torque = p_.t.data();
+    double* const contact_count = p_.contacts.data();
+    const NeighborList::Rows rows = list_.rows();
+    const Vec3 gravity = s_.gravity;
+    const RollingModel rolling_model = s_.rolling_model;
+    const PeriodicBox box = s_.periodic;
     // evaluate the gathered contacts and scatter their forces: onto i (this chunk's) and
     // the partner j, directly in this chunk, else through the spill list
+    SphereState state;
+    state.v = v, state.w = w, state.dv_end = dv_end, state.dw_end = dw_end;
+    state.mass = mass, state.inertia = inertia;
+    state.history = rows.history, state.history_stride = history_stride;
+    state.constants = pp_.data();
     const auto flush = [&] {
-      evaluate_batch(batch, dt, inv_dt, s_.rolling_model);
+      evaluate_batch(batch, state, dt, inv_dt, rolling_model, nt_types == 1);
       for (int q = 0; q < batch.count; ++q) {
         const std::size_t i = batch.slot_i[q], j = batch.slot_j[q];
         const double f[3] = {batch.fx[q], batch.fy[q], batch.fz[q]}, c[3] = {batch.cx[q], batch.cy[q], batch.cz[q]};
         const double m[3] = {batch.tx[q], batch.ty[q], batch.tz[q]};
         const double ri = batch.ri[q], rj = batch.rj[q];
-        for (int e = 0; e < 3; ++e) p_.f[3 * i + e] += f[e], p_.t[3 * i + e] += m[e] - ri * c[e];
-        p_.contacts[i] += 1;
+        for (int e = 0; e < 3; ++e) force[3 * i + e] += f[e], torque[3 * i + e] += m[e] - ri * c[e];
+        contact_count[i] += 1;
         if (j < hi) {
-          for (int e = 0; e < 3; ++e) p_.f[3 * j + e] -= f[e], p_.t[3 * j + e] -= rj * c[e] + m[e];
-          p_.contacts[j] += 1;
+          for (int e = 0; e < 3; ++e) force[3 * j + e] -= f[e], torque[3 * j + e] -= rj * c[e] + m[e];
+          contact_count[j] += 1;
         } else {
           spill.push_back({j, Vec3(-f[0], -f[1], -f[2]), Vec3(-rj * c[0] - m[0], -rj * c[1] - m[1], -rj * c[2] - m[2])});
         }
-        double* h = batch.history[q];
+        double* h = rows.history + history_stride * batch.entry[q];
         h[0] = batch.hx[q], h[1] = batch.hy[q], h[2] = batch.hz[q];
         if (epsd) h[3] = batch.mrx[q], h[4] = batch.mry[q], h[5] = batch.mrz[q];
         const double diameter = 2.0 * std::min(ri, rj);  // divides only on a new largest overlap
@@ -269,11 +292,38 @@ void Engine::compute_forces(double dt) {
     // adds to them: a pair's reaction goes to its higher slot (half list), whose row has
     // then already started, and a lower row's reaction comes after. So no pass of its own
     // clears the forces first.
+    std::size_t lost[PairBatch::kSize];
+    // The list is read row after row downwards but each row upwards: the hardware's
+    // prefetchers lose the stream, and the loads of the neighbour indices and springs
+    // waited for memory. So the loop fetches the list's arrays kListAhead rows ahead, and
+    // the springs of the walls a sphere may touch (a sparse stream) kWallsAhead rows
+    // ahead (2-5 % of the bed's time; fetching the partners' state too gained nothing).
+    // The helpers are inlined at once: as functions of their own GCC finds them free of
+    // side effects and drops their calls.
+    constexpr std::size_t kListAhead = 16, kWallsAhead = 8;
+    const auto prefetch_range = [](const void* begin, const void* end, int write) __attribute__((always_inline)) {
+      const char *b = static_cast<const char*>(begin), *e = static_cast<const char*>(end);
+      if (b == e) return;
+      for (const char* c = b; c < e; c += 64) write ? __builtin_prefetch(c, 1) : __builtin_prefetch(c, 0);
+      write ? __builtin_prefetch(e - 1, 1) : __builtin_prefetch(e - 1, 0);  // a range across one more line
+    };
+    const auto prefetch_list = [&](std::size_t row) __attribute__((always_inline)) {
+      const std::size_t b = rows.offsets[row], e = rows.offsets[row + 1];
+      prefetch_range(rows.neighbors + b, rows.neighbors + e, 0);
+      prefetch_range(rows.history + history_stride * b, rows.history + history_stride * e, 1);
+      prefetch_range(rows.holds + b, rows.holds + e, 1);
+    };
+    const auto prefetch_walls = [&](std::size_t row) __attribute__((always_inline)) {
+      for (std::uint32_t bits = wall_candidates_[row] | wall_mask_[row]; bits != 0; bits &= bits - 1)
+        __builtin_prefetch(&wall_history_[static_cast<std::size_t>(__builtin_ctz(bits))][kHistory * row], 1);
+    };
     for (std::size_t i = hi; i-- > lo;) {
-      for (int q = 0; q < 3; ++q) p_.f[3 * i + q] = p_.mass[i] * s_.gravity[q], p_.t[3 * i + q] = 0.0;
-      p_.contacts[i] = 0.0;
-      const Vec3 xi = load(p_.x, i);
-      const double ri = p_.radius[i];
+      if (i >= lo + kListAhead) prefetch_list(i - kListAhead);
+      if (i >= lo + kWallsAhead) prefetch_walls(i - kWallsAhead);
+      for (int q = 0; q < 3; ++q) force[3 * i + q] = mass[i] * gravity[q], torque[3 * i + q] = 0.0;
+      contact_count[i] = 0.0;
+      const double xi[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
+      const double ri = radius[i];
       // i's motion, read at its first contact (most spheres of a dilute phase have none):
       // v, w, and both at the step's end, predicted (half a step of the last accelerations)
       Vec3 vi, wi, vi_end, wi_end;
@@ -283,59 +333,54 @@ void Engine::compute_forces(double dt) {
         if (motion_read) return;
         vi = load(p_.v, i), wi = load(p_.w, i);
         vi_end = vi + load(p_.dv_end, i), wi_end = wi + load(p_.dw_end, i);
-        mi = p_.mass[i], Ii = p_.inertia[i];
+        mi = mass[i], Ii = inertia[i];
         motion_read = true;
       };
-      const auto ti = static_cast<std::size_t>(p_.type[i]);
-      const PairConstants* pair_row = &pp_[ti * nt_types];
-      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-      double nc = 0;
-      for (std::size_t k = list_.begin(i); k < list_.end(i); ++k) {
-        const std::size_t j = list_.neighbor(k);
-        double r[3] = {xi[0] - p_.x[3 * j], xi[1] - p_.x[3 * j + 1], xi[2] - p_.x[3 * j + 2]};
-        if (periodic) s_.periodic.nearest_image(r);
-        const double rj = p_.radius[j];
-        const double d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2], rs = ri + rj;
-        if (d2 >= rs * rs) {
-          if (list_.holds_history(k)) {  // contact lost: the springs relax
-            double* h = list_.history(k);
-            std::fill(h, h + history_stride, 0.0);
-            list_.set_holds_history(k, false);
-          }
-          continue;
+      const auto ti = static_cast<std::size_t>(type[i]);
+      const std::size_t pair_row = ti * nt_types;
+      // The row in pieces that fit the batch (one piece but for a sphere with more than
+      // kSize neighbours), without branches: every entry is written at the batch's next
+      // lane, which only a touching pair keeps (a branch on contact or not, about even in
+      // a bed, was mispredicted about every other pair). The batch kernel reads the rest.
+      for (std::size_t k0 = rows.offsets[i], row_end = rows.offsets[i + 1]; k0 < row_end; k0 += PairBatch::kSize) {
+        const std::size_t k1 = std::min(row_end, k0 + PairBatch::kSize);
+        if (batch.count + static_cast<int>(k1 - k0) > PairBatch::kSize) flush();
+        int q = batch.count, n_lost = 0;
+        for (std::size_t k = k0; k < k1; ++k) {
+          const std::size_t j = rows.neighbors[k];
+          double r[3] = {xi[0] - x[3 * j], xi[1] - x[3 * j + 1], xi[2] - x[3 * j + 2]};
+          if (periodic) box.nearest_image(r);
+          const double rj = radius[j], rs = ri + rj;
+          const bool touching = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < rs * rs;
+          batch.rx[q] = r[0], batch.ry[q] = r[1], batch.rz[q] = r[2], batch.ri[q] = ri, batch.rj[q] = rj;
+          batch.slot_i[q] = i, batch.slot_j[q] = j, batch.entry[q] = k;
+          batch.pair[q] = nt_types == 1 ? 0 : pair_row + static_cast<std::size_t>(type[j]);
+          // a contact lost since the last step: its springs relax (below)
+          lost[n_lost] = k;
+          n_lost += (!touching) & (rows.holds[k] != 0);
+          rows.holds[k] = touching;
+          q += touching;
         }
-        double* h = list_.history(k);
-        list_.set_holds_history(k, true);
-        // gather the contact into the batch; it is evaluated with the next kSize - 1
-        read_motion();
-        const int q = batch.count++;
-        batch.rx[q] = r[0], batch.ry[q] = r[1], batch.rz[q] = r[2];
-        batch.ri[q] = ri, batch.rj[q] = rj, batch.mi[q] = mi, batch.mj[q] = p_.mass[j];
-        batch.ii[q] = Ii, batch.ij[q] = p_.inertia[j];
-        const std::size_t a = 3 * j;
-        const double vj[3] = {p_.v[a], p_.v[a + 1], p_.v[a + 2]}, wj[3] = {p_.w[a], p_.w[a + 1], p_.w[a + 2]};
-        batch.dvx[q] = vi[0] - vj[0], batch.dvy[q] = vi[1] - vj[1], batch.dvz[q] = vi[2] - vj[2];
-        batch.dex[q] = vi_end[0] - vj[0] - p_.dv_end[a], batch.dey[q] = vi_end[1] - vj[1] - p_.dv_end[a + 1];
-        batch.dez[q] = vi_end[2] - vj[2] - p_.dv_end[a + 2];
-        batch.wix[q] = wi[0], batch.wiy[q] = wi[1], batch.wiz[q] = wi[2];
-        batch.wjx[q] = wj[0], batch.wjy[q] = wj[1], batch.wjz[q] = wj[2];
-        batch.eix[q] = wi_end[0], batch.eiy[q] = wi_end[1], batch.eiz[q] = wi_end[2];
-        batch.ejx[q] = wj[0] + p_.dw_end[a], batch.ejy[q] = wj[1] + p_.dw_end[a + 1], batch.ejz[q] = wj[2] + p_.dw_end[a + 2];
-        batch.set_constants(q, pair_row[static_cast<std::size_t>(p_.type[j])]);
-        batch.hx[q] = h[0], batch.hy[q] = h[1], batch.hz[q] = h[2];
-        if (epsd) batch.mrx[q] = h[3], batch.mry[q] = h[4], batch.mrz[q] = h[5];
-        batch.slot_i[q] = i, batch.slot_j[q] = j, batch.history[q] = h;
-        if (batch.full()) flush();
+        for (int e = 0; e < n_lost; ++e) {
+          double* h = rows.history + history_stride * lost[e];
+          std::fill(h, h + history_stride, 0.0);
+        }
+        batch.count = q;
       }
       // the walls this sphere may touch (find_wall_candidates), and those it touched
       std::uint32_t mask = wall_mask_[i];
-      for (std::uint32_t unchecked = wall_candidates_[i] | mask; unchecked != 0; unchecked &= unchecked - 1) {
-        const auto w = static_cast<std::size_t>(__builtin_ctz(unchecked));  // the lowest wall left
-        const std::uint32_t bit = 1u << w;
+      const std::uint32_t wall_bits = wall_candidates_[i] | mask;
+      if (wall_bits == 0) continue;
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      double nc = 0;
+      const Vec3 xv(xi[0], xi[1], xi[2]);
+      for (std::uint32_t unchecked = wall_bits; unchecked != 0; unchecked &= unchecked - 1) {
+        const auto wl = static_cast<std::size_t>(__builtin_ctz(unchecked));  // the lowest wall left
+        const std::uint32_t bit = 1u << wl;
         WallContact wc;
-        if (!wall_contact(walls_[w], xi, ri, wc) || wc.gap >= ri) {
+        if (!wall_contact(walls_[wl], xv, ri, wc) || wc.gap >= ri) {
           if (mask & bit) {  // contact lost since the last step: the springs relax
-            double* h = &wall_history_[w][kHistory * i];
+            double* h = &wall_history_[wl][kHistory * i];
             std::fill(h, h + kHistory, 0.0);
             mask &= ~bit;
           }
@@ -343,7 +388,7 @@ void Engine::compute_forces(double dt) {
         }
         mask |= bit;
         read_motion();
-        double* h = &wall_history_[w][kHistory * i];
+        double* h = &wall_history_[wl][kHistory * i];
         ContactGeometry g;
         g.n = wc.normal;
         g.overlap = ri - wc.gap;
@@ -359,17 +404,17 @@ void Engine::compute_forces(double dt) {
         t += c.torque_rolling - ri * c.n_cross_ft;
         // the reaction on the wall, and its moment about the wall's point (a turning
         // wall's axis): the particles' load on an impeller
-        const Vec3 arm = xi - wc.gap * wc.normal - walls_[w].point;
-        loads[w].force -= c.force;
-        loads[w].torque -= arm.cross(c.force) + c.torque_rolling;
+        const Vec3 arm = xv - wc.gap * wc.normal - walls_[wl].point;
+        loads[wl].force -= c.force;
+        loads[wl].torque -= arm.cross(c.force) + c.torque_rolling;
         nc += 1;
         ++wall_contacts;
         if (g.overlap > max_overlap * 2.0 * ri) max_overlap = g.overlap / (2.0 * ri);
       }
       wall_mask_[i] = static_cast<std::uint16_t>(mask);
       if (nc > 0) {  // the walls' share
-        for (int q = 0; q < 3; ++q) p_.f[3 * i + q] += f[q], p_.t[3 * i + q] += t[q];
-        p_.contacts[i] += nc;
+        for (int q = 0; q < 3; ++q) force[3 * i + q] += f[q], torque[3 * i + q] += t[q];
+        contact_count[i] += nc;
       }
     }
     flush();  // the last contacts of the chunk

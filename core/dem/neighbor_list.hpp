@@ -55,6 +55,16 @@ class NeighborList {
   bool holds_history(std::size_t k) const { return holds_[k] != 0; }
   void set_holds_history(std::size_t k, bool on) { holds_[k] = on ? 1 : 0; }
   std::size_t entries() const { return neighbors_.size(); }
+  /// The arrays behind begin/end/neighbor/history/holds_history, for the force loop:
+  /// raw pointers held in registers, where the accessors' loads through the list would
+  /// be repeated after every byte store (a char store may alias anything).
+  struct Rows {
+    const std::size_t* offsets;
+    const std::size_t* neighbors;
+    double* history;
+    unsigned char* holds;
+  };
+  Rows rows() { return {offsets_.data(), neighbors_.data(), history_.data(), holds_.data()}; }
   long builds() const { return builds_; }
   double skin() const { return skin_; }
   /// Positions at the last build (no sphere is more than skin/2 from its own until the
