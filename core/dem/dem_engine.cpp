@@ -295,23 +295,20 @@ void Engine::compute_forces(double dt) {
     std::size_t lost[PairBatch::kSize];
     // The list is read row after row downwards but each row upwards: the hardware's
     // prefetchers lose the stream, and the loads of the neighbour indices and springs
-    // waited for memory. So the loop fetches the list's arrays kListAhead rows ahead, and
-    // the springs of the walls a sphere may touch (a sparse stream) kWallsAhead rows
-    // ahead (2-5 % of the bed's time; fetching the partners' state too gained nothing).
-    // The helpers are inlined at once: as functions of their own GCC finds them free of
-    // side effects and drops their calls.
+    // waited for memory. So the loop asks for the start of the list's arrays kListAhead
+    // rows ahead (a line of indices, two of springs: a bed's row averages 4.7 entries,
+    // 38 and 112 bytes, and the rows between are asked for in their turn; no loop, so
+    // that the short rows of a dilute phase pay little), and for the springs of the
+    // walls a sphere may touch (a sparse stream) kWallsAhead rows ahead. Fetching the
+    // partners' state too gained nothing. The helpers are inlined at once: as functions
+    // of their own GCC finds them free of side effects and drops their calls.
     constexpr std::size_t kListAhead = 16, kWallsAhead = 8;
-    const auto prefetch_range = [](const void* begin, const void* end, int write) __attribute__((always_inline)) {
-      const char *b = static_cast<const char*>(begin), *e = static_cast<const char*>(end);
-      if (b == e) return;
-      for (const char* c = b; c < e; c += 64) write ? __builtin_prefetch(c, 1) : __builtin_prefetch(c, 0);
-      write ? __builtin_prefetch(e - 1, 1) : __builtin_prefetch(e - 1, 0);  // a range across one more line
-    };
     const auto prefetch_list = [&](std::size_t row) __attribute__((always_inline)) {
-      const std::size_t b = rows.offsets[row], e = rows.offsets[row + 1];
-      prefetch_range(rows.neighbors + b, rows.neighbors + e, 0);
-      prefetch_range(rows.history + history_stride * b, rows.history + history_stride * e, 1);
-      prefetch_range(rows.holds + b, rows.holds + e, 1);
+      const std::size_t b = rows.offsets[row];
+      __builtin_prefetch(rows.neighbors + b);
+      __builtin_prefetch(rows.history + history_stride * b, 1);
+      __builtin_prefetch(rows.history + history_stride * b + 8, 1);
+      __builtin_prefetch(rows.holds + b, 1);
     };
     const auto prefetch_walls = [&](std::size_t row) __attribute__((always_inline)) {
       for (std::uint32_t bits = wall_candidates_[row] | wall_mask_[row]; bits != 0; bits &= bits - 1)
@@ -356,9 +353,10 @@ void Engine::compute_forces(double dt) {
           batch.slot_i[q] = i, batch.slot_j[q] = j, batch.entry[q] = k;
           batch.pair[q] = nt_types == 1 ? 0 : pair_row + static_cast<std::size_t>(type[j]);
           // a contact lost since the last step: its springs relax (below)
+          const bool held = rows.holds[k] != 0;
           lost[n_lost] = k;
-          n_lost += (!touching) & (rows.holds[k] != 0);
-          rows.holds[k] = touching;
+          n_lost += (!touching) & held;
+          if (held != touching) rows.holds[k] = touching;  // rare: the list stays clean
           q += touching;
         }
         for (int e = 0; e < n_lost; ++e) {
