@@ -146,6 +146,33 @@ void Engine::rebuild() {
   }
   list_.build(p_, skin_, previous);
   find_wall_candidates();
+  estimate_row_work();
+}
+
+void Engine::estimate_row_work() {
+  // Per row: 2 for its set-up and walls, 1 per listed pair (the distance test) and 3 more
+  // per pair in contact at the build (the kernel and the scatter), as the 1-thread
+  // profile of a bed shares them out. Contacts are not spread evenly over the slots (a
+  // bed's floor is denser than its surface), and equal numbers of spheres per thread
+  // left one thread waiting at the barrier for 7-12 % of a 2-thread bed's time. From the
+  // build positions, which checkpoints keep, so that a restart splits the same way and
+  // its sums stay bit-identical.
+  const std::size_t n = p_.size();
+  const std::vector<double>& xb = list_.positions_at_build();
+  row_work_.clear();
+  if (xb.size() != 3 * n) return;
+  row_work_.assign(n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    double work = 2.0;
+    for (std::size_t k = list_.begin(i); k < list_.end(i); ++k) {
+      const std::size_t j = list_.neighbor(k);
+      double r[3] = {xb[3 * i] - xb[3 * j], xb[3 * i + 1] - xb[3 * j + 1], xb[3 * i + 2] - xb[3 * j + 2]};
+      s_.periodic.nearest_image(r);
+      const double rs = p_.radius[i] + p_.radius[j];
+      work += r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < rs * rs ? 4.0 : 1.0;
+    }
+    row_work_[i + 1] = row_work_[i] + work;
+  }
 }
 
 void Engine::find_wall_candidates() {
@@ -219,7 +246,7 @@ void Engine::compute_forces(double dt) {
   const bool periodic = s_.periodic.any();
   const auto nt_types = static_cast<std::size_t>(type_count());
   // Each contact is evaluated once (half list). A thread owns a contiguous chunk of
-  // slots (static schedule) and writes forces straight into the particle arrays for
+  // slots and writes forces straight into the particle arrays for
   // slots of its chunk; a reaction on a partner in another chunk (rare after cell
   // reordering) goes to a per-thread spill list, applied after the loop by the owner in
   // thread order: no atomics, and the same sums for the same thread count (restarts on
@@ -234,10 +261,20 @@ void Engine::compute_forces(double dt) {
     }
     auto& spill = spills_[static_cast<std::size_t>(tid)];
     WallLoad* loads = thread_loads_.data() + static_cast<std::size_t>(tid) * nw;
-    // this thread's chunk, as the static schedule of the loops below assigns it
-    const long chunk = (n + nthreads - 1) / nthreads;
-    const auto lo = static_cast<std::size_t>(std::min(n, chunk * tid));
-    const auto hi = static_cast<std::size_t>(std::min(n, chunk * (tid + 1)));
+    // This thread's chunk: equal shares of the estimated work (estimate_row_work), not
+    // equal numbers of spheres. The split depends only on the list and its build
+    // positions, so the sums stay the same for the same thread count.
+    const NeighborList::Rows rows = list_.rows();
+    const auto un = static_cast<std::size_t>(n);
+    const bool estimated = row_work_.size() == un + 1;
+    const auto boundary = [&](int t) {
+      if (t >= nthreads) return un;
+      if (!estimated) return std::min(un, (un + nthreads - 1) / nthreads * static_cast<std::size_t>(t));
+      const double share = row_work_[un] * t / nthreads;
+      // the first row whose work before it reaches the share
+      return static_cast<std::size_t>(std::lower_bound(row_work_.begin(), row_work_.end() - 1, share) - row_work_.begin());
+    };
+    const std::size_t lo = boundary(tid), hi = boundary(tid + 1);
     PairBatch batch;
     // The arrays as raw pointers private to the thread (in registers, not reloaded
     // through the shared particle arrays after each store).
@@ -253,7 +290,6 @@ void Engine::compute_forces(double dt) {
     double* const force = p_.f.data();
     double* const torque = p_.t.data();
     double* const contact_count = p_.contacts.data();
-    const NeighborList::Rows rows = list_.rows();
     const Vec3 gravity = s_.gravity;
     const RollingModel rolling_model = s_.rolling_model;
     const PeriodicBox box = s_.periodic;
@@ -303,6 +339,8 @@ void Engine::compute_forces(double dt) {
     // partners' state too gained nothing. The helpers are inlined at once: as functions
     // of their own GCC finds them free of side effects and drops their calls.
     constexpr std::size_t kListAhead = 16, kWallsAhead = 8;
+    // not where most rows are empty (a dilute phase), which only pays for the prefetches
+    const bool fetch_ahead = rows.offsets[un] > un;
     const auto prefetch_list = [&](std::size_t row) __attribute__((always_inline)) {
       const std::size_t b = rows.offsets[row];
       __builtin_prefetch(rows.neighbors + b);
@@ -315,7 +353,7 @@ void Engine::compute_forces(double dt) {
         __builtin_prefetch(&wall_history_[static_cast<std::size_t>(__builtin_ctz(bits))][kHistory * row], 1);
     };
     for (std::size_t i = hi; i-- > lo;) {
-      if (i >= lo + kListAhead) prefetch_list(i - kListAhead);
+      if (fetch_ahead && i >= lo + kListAhead) prefetch_list(i - kListAhead);
       if (i >= lo + kWallsAhead) prefetch_walls(i - kWallsAhead);
       for (int q = 0; q < 3; ++q) force[3 * i + q] = mass[i] * gravity[q], torque[3 * i + q] = 0.0;
       contact_count[i] = 0.0;
@@ -650,6 +688,7 @@ void Engine::deserialize(const std::vector<double>& d) {
   rebuilds_since_reorder_ = static_cast<long>(d.at(k++));
   list_.deserialize(std::vector<double>(d.begin() + static_cast<long>(k), d.end()), n);
   wall_candidates_.clear();  // found again from the list's build positions
+  estimate_row_work();       // and so is the threads' split
   // walls in contact: those with a non-zero history (clearing a zero one is a no-op, so
   // this reproduces the uninterrupted run exactly)
   wall_mask_.assign(n, 0);

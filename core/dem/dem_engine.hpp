@@ -136,6 +136,9 @@ class Engine {
   void rebuild();
   /// Per particle, the walls within reach until the next rebuild.
   void find_wall_candidates();
+  /// The force loop's work before each row (row_work_), from the list and its build
+  /// positions: the threads' chunks are equal shares of it.
+  void estimate_row_work();
   /// v += half_dt F/m, w += half_dt T/I, and with Drift also x += dt v; with Drift,
   /// returns whether the neighbour list must be rebuilt before the forces.
   template <bool Drift>
@@ -164,6 +167,9 @@ class Engine {
   // per particle: walls it may touch before the next rebuild (find_wall_candidates;
   // cleared when a wall is added)
   std::vector<std::uint16_t> wall_candidates_;
+  // prefix sums over the rows of the force loop's estimated work (estimate_row_work):
+  // n + 1 values, or empty until the list is built
+  std::vector<double> row_work_;
   StepStats stats_;
   double skin_ = 0.0;
   long rebuilds_since_reorder_ = 0;
