@@ -246,11 +246,11 @@ void Engine::compute_forces(double dt) {
   const bool periodic = s_.periodic.any();
   const auto nt_types = static_cast<std::size_t>(type_count());
   // Each contact is evaluated once (half list). A thread owns a contiguous chunk of
-  // slots and writes forces straight into the particle arrays for
-  // slots of its chunk; a reaction on a partner in another chunk (rare after cell
-  // reordering) goes to a per-thread spill list, applied after the loop by the owner in
-  // thread order: no atomics, and the same sums for the same thread count (restarts on
-  // the same threads are bit-identical).
+  // slots and writes forces straight into the particle arrays for the slots of its
+  // chunk; a reaction on a partner in another chunk (rare after cell reordering) goes to
+  // a per-thread spill list, applied after the loop by the owner in thread order: no
+  // atomics, and the same sums for the same thread count (restarts on the same threads
+  // are bit-identical).
 #pragma omp parallel reduction(+ : contacts, wall_contacts) reduction(max : max_overlap) if (n >= kParallelParticles)
   {
     const int nthreads = omp_get_num_threads(), tid = omp_get_thread_num();
