@@ -293,13 +293,14 @@ void Engine::compute_forces(double dt) {
     const Vec3 gravity = s_.gravity;
     const RollingModel rolling_model = s_.rolling_model;
     const PeriodicBox box = s_.periodic;
-    // evaluate the gathered contacts and scatter their forces: onto i (this chunk's) and
-    // the partner j, directly in this chunk, else through the spill list
+    // where the batch kernel reads the spheres, the springs and the pair constants
     SphereState state;
     state.v = v, state.w = w, state.dv_end = dv_end, state.dw_end = dw_end;
     state.mass = mass, state.inertia = inertia;
     state.history = rows.history, state.history_stride = history_stride;
     state.constants = pp_.data();
+    // evaluate the gathered contacts and scatter their forces: onto i (this chunk's) and
+    // the partner j, directly in this chunk, else through the spill list
     const auto flush = [&] {
       evaluate_batch(batch, state, dt, inv_dt, rolling_model, nt_types == 1);
       for (int q = 0; q < batch.count; ++q) {
@@ -357,7 +358,7 @@ void Engine::compute_forces(double dt) {
       if (i >= lo + kWallsAhead) prefetch_walls(i - kWallsAhead);
       for (int q = 0; q < 3; ++q) force[3 * i + q] = mass[i] * gravity[q], torque[3 * i + q] = 0.0;
       contact_count[i] = 0.0;
-      const double xi[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
+      const Vec3 xi = load(p_.x, i);
       const double ri = radius[i];
       // i's motion, read at its first contact (most spheres of a dilute phase have none):
       // v, w, and both at the step's end, predicted (half a step of the last accelerations)
@@ -409,12 +410,11 @@ void Engine::compute_forces(double dt) {
       if (wall_bits == 0) continue;
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
       double nc = 0;
-      const Vec3 xv(xi[0], xi[1], xi[2]);
       for (std::uint32_t unchecked = wall_bits; unchecked != 0; unchecked &= unchecked - 1) {
         const auto wl = static_cast<std::size_t>(__builtin_ctz(unchecked));  // the lowest wall left
         const std::uint32_t bit = 1u << wl;
         WallContact wc;
-        if (!wall_contact(walls_[wl], xv, ri, wc) || wc.gap >= ri) {
+        if (!wall_contact(walls_[wl], xi, ri, wc) || wc.gap >= ri) {
           if (mask & bit) {  // contact lost since the last step: the springs relax
             double* h = &wall_history_[wl][kHistory * i];
             std::fill(h, h + kHistory, 0.0);
@@ -440,7 +440,7 @@ void Engine::compute_forces(double dt) {
         t += c.torque_rolling - ri * c.n_cross_ft;
         // the reaction on the wall, and its moment about the wall's point (a turning
         // wall's axis): the particles' load on an impeller
-        const Vec3 arm = xv - wc.gap * wc.normal - walls_[wl].point;
+        const Vec3 arm = xi - wc.gap * wc.normal - walls_[wl].point;
         loads[wl].force -= c.force;
         loads[wl].torque -= arm.cross(c.force) + c.torque_rolling;
         nc += 1;

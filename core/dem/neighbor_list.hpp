@@ -49,19 +49,16 @@ class NeighborList {
   std::size_t begin(std::size_t i) const { return offsets_[i]; }
   std::size_t end(std::size_t i) const { return offsets_[i + 1]; }
   std::size_t neighbor(std::size_t k) const { return neighbors_[k]; }
-  double* history(std::size_t k) { return &history_[static_cast<std::size_t>(stride_) * k]; }
-  /// Whether entry k's history may be non-zero (set for a contact, cleared with its
-  /// history): an entry out of contact is zeroed only once, and otherwise not touched.
-  bool holds_history(std::size_t k) const { return holds_[k] != 0; }
-  void set_holds_history(std::size_t k, bool on) { holds_[k] = on ? 1 : 0; }
   std::size_t entries() const { return neighbors_.size(); }
-  /// The arrays behind begin/end/neighbor/history/holds_history, for the force loop:
-  /// raw pointers held in registers, where the accessors' loads through the list would
-  /// be repeated after every byte store (a char store may alias anything).
+  /// The list's arrays for the force loop, as raw pointers it holds in registers
+  /// (accessors' loads through the list would be repeated after every byte store: a
+  /// char store may alias anything).
   struct Rows {
-    const std::size_t* offsets;
-    const std::size_t* neighbors;
-    double* history;
+    const std::size_t* offsets;    ///< row i is entries offsets[i] .. offsets[i + 1]
+    const std::size_t* neighbors;  ///< per entry: the partner's slot
+    double* history;               ///< per entry: history_stride() values
+    /// per entry: whether its history may be non-zero (set for a contact, cleared with
+    /// its history), so an entry out of contact is zeroed once and then not touched
     unsigned char* holds;
   };
   Rows rows() { return {offsets_.data(), neighbors_.data(), history_.data(), holds_.data()}; }
