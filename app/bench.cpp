@@ -102,7 +102,7 @@ nlohmann::json bench_dem(long n, int steps, bool bed, const std::string& bed_sta
       if (!out) throw std::runtime_error("bench dem: cannot write " + bed_state);
     }
   }
-  const long builds_before = eng.neighbor_builds();
+  const long builds_before = eng.neighbor_builds(), near_before = eng.near_list_builds();
   const double cpu0 = process_cpu_seconds();
   const auto t0 = Clock::now();
   for (int i = 0; i < steps; ++i) eng.step(5e-6);
@@ -120,6 +120,10 @@ nlohmann::json bench_dem(long n, int steps, bool bed, const std::string& bed_sta
   j["cpu_s"] = cpu;
   j["contacts_per_particle"] = 2.0 * static_cast<double>(eng.stats().contacts) / static_cast<double>(eng.particles().size());
   j["neighbor_builds"] = eng.neighbor_builds() - builds_before;  // in the timed steps
+  j["near_list_builds"] = eng.near_list_builds() - near_before;
+  // the pairs the force loop tests each step (the near lists: listed pairs within a
+  // quarter of the skin of contact)
+  j["near_pairs_per_particle"] = static_cast<double>(eng.near_pairs()) / static_cast<double>(eng.particles().size());
   j["listed_pairs_per_particle"] = static_cast<double>(eng.neighbor_pairs()) / static_cast<double>(eng.particles().size());
   j["wall_contacts_per_particle"] = static_cast<double>(eng.stats().wall_contacts) / static_cast<double>(eng.particles().size());
   if (bed) j["settle_steps"] = settle_steps;

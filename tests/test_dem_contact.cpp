@@ -13,6 +13,9 @@
 
 #include "dem/contact_batch.hpp"
 #include "dem/dem_engine.hpp"
+#include "dem/insertion.hpp"
+
+#include <omp.h>
 
 using namespace demvof;
 using namespace demvof::dem;
@@ -237,7 +240,8 @@ TEST(DemContact, EnergyIsConservedWithoutDissipation) {
   // alone moves. Over 8 seeds of the initial velocities (2026-12-15, before and after
   // the batched contact kernel alike): 0.6-1.8e-3 at 0.1 T_R, 0.7-1.8e-4 at 0.05 T_R
   // (this seed once gave 9.2e-5, and 1.2e-4 after the kernel's rounding changed), and
-  // 0.4-2.2e-5 at 0.025 T_R, the step at which 1e-4 holds for every seed.
+  // 0.4-2.2e-5 at 0.025 T_R, the step at which 1e-4 holds for every seed. With the
+  // kernel's shared reciprocals (2026-12-16) this seed gives 5.3e-4, 1.6e-4 and 2.0e-5.
   long collisions = 0, collisions_mid = 0, collisions_coarse = 0;
   const double fine = energy_drift(0.025, collisions);
   const double mid = energy_drift(0.05, collisions_mid);
@@ -519,7 +523,7 @@ namespace {
 // entry q; with two pair types every other contact has the second set of constants (the
 // kernel gathers them), with one they all have the first (held in registers).
 template <RollingModel Model, bool OneType>
-void compare_batch_with_scalar(std::uint64_t seed) {
+void compare_batch_with_scalar(std::uint64_t seed, int count) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
   PairConstants constants[2];
@@ -580,14 +584,23 @@ void compare_batch_with_scalar(std::uint64_t seed) {
     geometry.push_back(g);
     history.push_back(h);
   }
-  b.count = n;
+  // the engine's motion records (contact_batch.hpp, motion::), from the arrays above
+  std::vector<double> records(motion::kStride * 2 * n, -1.0);  // the padding must not matter
+  for (std::size_t sl = 0; sl < 2 * static_cast<std::size_t>(n); ++sl) {
+    double* m = &records[motion::kStride * sl];
+    for (std::size_t c = 0; c < 3; ++c)
+      m[motion::kRecordDvEnd + c] = dv_end[3 * sl + c], m[motion::kRecordDwEnd + c] = dw_end[3 * sl + c];
+    m[motion::kRecordMass] = mass[sl], m[motion::kRecordInertia] = inertia[sl];
+  }
+  // fewer contacts than the batch holds, and not a multiple of the vector width: the
+  // kernel pads the lanes up to one
+  b.count = count;
   SphereState state;
-  state.v = v.data(), state.w = w.data(), state.dv_end = dv_end.data(), state.dw_end = dw_end.data();
-  state.mass = mass.data(), state.inertia = inertia.data();
+  state.v = v.data(), state.w = w.data(), state.motion = records.data();
   state.history = springs.data(), state.history_stride = stride;
   state.constants = constants;
   hertz_mindlin_batch<Model, OneType>(b, state, dt, 1.0 / dt);
-  for (int q = 0; q < n; ++q) {
+  for (int q = 0; q < count; ++q) {
     const PairConstants& c = constants[b.pair[q]];
     std::array<double, 6> h = history[static_cast<std::size_t>(q)];
     const Vec3 xi_before(h[0], h[1], h[2]), m_before(h[3], h[4], h[5]);
@@ -612,17 +625,88 @@ void compare_batch_with_scalar(std::uint64_t seed) {
     }
   }
   EXPECT_GT(sliding, 4) << "some contacts must slide (the Coulomb branch)";
-  EXPECT_LT(sliding, n - 4) << "and some must stick";
+  EXPECT_LT(sliding, count - 4) << "and some must stick";
 }
 }  // namespace
 
 TEST(DemContact, TheBatchedKernelAgreesWithTheScalarOne) {
-  for (std::uint64_t seed : {1, 2, 3}) {
-    compare_batch_with_scalar<RollingModel::none, true>(seed);
-    compare_batch_with_scalar<RollingModel::cdt, true>(seed);
-    compare_batch_with_scalar<RollingModel::epsd, true>(seed);
-    compare_batch_with_scalar<RollingModel::none, false>(seed);
-    compare_batch_with_scalar<RollingModel::cdt, false>(seed);
-    compare_batch_with_scalar<RollingModel::epsd, false>(seed);
+  // a full batch, and one whose last vector is partly padding
+  for (int count : {PairBatch::kSize, PairBatch::kSize - 3})
+    for (std::uint64_t seed : {1, 2, 3}) {
+      compare_batch_with_scalar<RollingModel::none, true>(seed, count);
+      compare_batch_with_scalar<RollingModel::cdt, true>(seed, count);
+      compare_batch_with_scalar<RollingModel::epsd, true>(seed, count);
+      compare_batch_with_scalar<RollingModel::none, false>(seed, count);
+      compare_batch_with_scalar<RollingModel::cdt, false>(seed, count);
+      compare_batch_with_scalar<RollingModel::epsd, false>(seed, count);
+    }
+}
+
+namespace {
+// A pour of 1500 spheres into a box (or a box periodic in x and y) for 5000 steps: the
+// bed forms, so the near lists are made many times, contacts are made and lost, and the
+// neighbour list is rebuilt and the spheres reordered. Returns the engine's state.
+std::vector<double> pour(bool near_lists, bool periodic, int threads, long* near_builds = nullptr,
+                         long* list_builds = nullptr, double* near_share = nullptr) {
+  EngineSettings s = settings(0.5, 0.5, 0.05);
+  s.gravity = Vec3(0, 0, -9.81);
+  s.near_lists = near_lists;
+  s.reorder_every = 3;
+  const double L = 0.03;
+  if (periodic) s.periodic = periodic_box(L, {true, true, false});
+  Engine eng(s);
+  for (int a = periodic ? 2 : 0; a < 3; ++a) {
+    Wall lo, hi;
+    lo.point = Vec3::Zero(), lo.normal = Vec3::Unit(a);
+    hi.point = Vec3(L, L, 0.06), hi.normal = -Vec3::Unit(a);
+    eng.add_wall(lo);
+    if (a < 2) eng.add_wall(hi);
+  }
+  RandomFillSpec fill;
+  fill.radius = kR;
+  fill.lower = Vec3::Constant(1.05 * kR);
+  fill.upper = Vec3(L - 1.05 * kR, L - 1.05 * kR, 0.03);
+  fill.count = 1500;
+  fill.seed = 7;
+  const auto x = random_fill_positions(fill);
+  for (std::size_t i = 0; i < x.size(); ++i) eng.add(x[i], kR, static_cast<double>(i), 0, Vec3(0, 0, -0.5));
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  const double dt = 0.1 * eng.rayleigh_time();
+  eng.prepare(dt);
+  double near_pairs = 0, listed_pairs = 0;
+  for (int n = 0; n < 5000; ++n) {
+    eng.step(dt);
+    near_pairs += static_cast<double>(eng.near_pairs()), listed_pairs += static_cast<double>(eng.neighbor_pairs());
+  }
+  omp_set_num_threads(before);
+  if (near_builds) *near_builds = eng.near_list_builds();
+  if (list_builds) *list_builds = eng.neighbor_builds();
+  if (near_share) *near_share = near_pairs / listed_pairs;
+  EXPECT_GT(eng.stats().contacts, 1500);  // a bed has formed
+  std::printf("%s, %d threads: %ld contacts at the end, %ld near lists, %ld list builds\n", periodic ? "periodic" : "box",
+              threads, eng.stats().contacts, eng.near_list_builds(), eng.neighbor_builds());
+  return eng.serialize();
+}
+}  // namespace
+
+TEST(DemNeighbors, NearListsGiveTheSameRunBitForBit) {
+  // The near lists only leave out pairs that cannot touch before they are made anew:
+  // the same contacts in the same order, so the same state to the last bit, on one
+  // thread and on two, in a box and through periodic sides.
+  for (const auto& [periodic, threads] : {std::pair{false, 1}, std::pair{false, 2}, std::pair{true, 2}}) {
+      long near_builds = 0, list_builds = 0;
+      double near_share = 0;
+      const auto with = pour(true, periodic, threads, &near_builds, &list_builds, &near_share);
+      const auto without = pour(false, periodic, threads);
+      ASSERT_EQ(with.size(), without.size());
+      std::size_t differ = 0;
+      for (std::size_t k = 0; k < with.size(); ++k) differ += with[k] != without[k];
+      EXPECT_EQ(differ, 0u) << (periodic ? "periodic, " : "box, ") << threads << " threads";
+      // made anew many times, across rebuilds, and leaving pairs out
+      EXPECT_GT(near_builds, 20);
+      EXPECT_GT(list_builds, 5);
+      EXPECT_LT(near_share, 0.9);
+      EXPECT_GT(near_share, 0.0);
   }
 }

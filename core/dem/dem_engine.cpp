@@ -50,6 +50,12 @@ void evaluate_batch(PairBatch& batch, const SphereState& s, double dt, double in
 }
 }  // namespace
 
+[[gnu::always_inline]] inline void Engine::store_motion(std::size_t i, const double* dv_end, const double* dw_end) {
+  double* m = &motion_[motion::kStride * i];
+  for (std::size_t c = 0; c < 3; ++c) m[motion::kRecordDvEnd + c] = dv_end[c], m[motion::kRecordDwEnd + c] = dw_end[c];
+  m[motion::kRecordMass] = p_.mass[i], m[motion::kRecordInertia] = p_.inertia[i];
+}
+
 Engine::Engine(EngineSettings s) : s_(s) {
   materials_ = s.types.empty() ? std::vector<Material>{s.particle} : s.types;
   const std::size_t nt = materials_.size();
@@ -123,6 +129,10 @@ void Engine::prepare(double dt) {
   wall_history_.assign(walls_.size(), std::vector<double>(kHistory * p_.size(), 0.0));
   if (basset_) basset_->resize(p_.size());
   rebuild();
+  // the first forces: the spheres' motion as it is, no prediction of its change yet
+  motion_.assign(motion::kStride * p_.size(), 0.0);
+  const double none[3] = {0.0, 0.0, 0.0};
+  for (std::size_t i = 0; i < p_.size(); ++i) store_motion(i, none, none);
   compute_forces(dt);
   prepared_ = true;
 }
@@ -138,6 +148,7 @@ void Engine::rebuild() {
     const auto perm = NeighborList::cell_order(p_, 2.0 * rmax + skin_, s_.periodic);
     p_.permute(perm);
     for (auto& h : wall_history_) permute_blocks(h, perm, kHistory);
+    if (motion_.size() == motion::kStride * n) permute_blocks(motion_, perm, motion::kStride);
     if (basset_) basset_->permute(perm);
     wall_mask_.resize(n, 0);  // spheres added since the last force evaluation touch no wall yet
     permute_blocks(wall_mask_, perm, 1);
@@ -145,6 +156,7 @@ void Engine::rebuild() {
     rebuilds_since_reorder_ = 0;
   }
   list_.build(p_, skin_, previous);
+  near_valid_ = false;  // made anew from the new list
   find_wall_candidates();
   estimate_row_work();
 }
@@ -242,6 +254,11 @@ void Engine::compute_forces(double dt) {
   const bool epsd = s_.rolling_model == RollingModel::epsd;  // the list keeps a rolling spring
   const auto history_stride = static_cast<std::size_t>(list_.history_stride());
   long contacts = 0, wall_contacts = 0;
+  // the near lists: read them, or make them anew in this pass (the first time, after a
+  // rebuild, or once a sphere may have closed half the margin; 32-bit entries)
+  const bool near_on = s_.near_lists && list_.entries() < (std::size_t{1} << 32) && p_.size() < (std::size_t{1} << 32);
+  const double near_margin = this->near_margin();
+  const bool near_expired = !near_valid_ || 2.0 * near_drift_ > 0.9 * near_margin;
   double max_overlap = 0.0;
   const bool periodic = s_.periodic.any();
   const auto nt_types = static_cast<std::size_t>(type_count());
@@ -258,6 +275,8 @@ void Engine::compute_forces(double dt) {
     {
       spills_.assign(static_cast<std::size_t>(nthreads), {});
       thread_loads_.assign(static_cast<std::size_t>(nthreads) * nw, WallLoad{});
+      near_refresh_ = near_on && (near_expired || near_.size() != static_cast<std::size_t>(nthreads));
+      if (near_on) near_.resize(static_cast<std::size_t>(nthreads));
     }
     auto& spill = spills_[static_cast<std::size_t>(tid)];
     WallLoad* loads = thread_loads_.data() + static_cast<std::size_t>(tid) * nw;
@@ -279,13 +298,8 @@ void Engine::compute_forces(double dt) {
     // The arrays as raw pointers private to the thread (in registers, not reloaded
     // through the shared particle arrays after each store).
     const double* const x = p_.x.data();
-    const double* const v = p_.v.data();
-    const double* const w = p_.w.data();
-    const double* const dv_end = p_.dv_end.data();
-    const double* const dw_end = p_.dw_end.data();
     const double* const radius = p_.radius.data();
     const double* const mass = p_.mass.data();
-    const double* const inertia = p_.inertia.data();
     const double* const type = p_.type.data();
     double* const force = p_.f.data();
     double* const torque = p_.t.data();
@@ -295,8 +309,7 @@ void Engine::compute_forces(double dt) {
     const PeriodicBox box = s_.periodic;
     // where the batch kernel reads the spheres, the springs and the pair constants
     SphereState state;
-    state.v = v, state.w = w, state.dv_end = dv_end, state.dw_end = dw_end;
-    state.mass = mass, state.inertia = inertia;
+    state.v = p_.v.data(), state.w = p_.w.data(), state.motion = motion_.data();
     state.history = rows.history, state.history_stride = history_stride;
     state.constants = pp_.data();
     // evaluate the gathered contacts and scatter their forces: onto i (this chunk's) and
@@ -342,6 +355,26 @@ void Engine::compute_forces(double dt) {
     constexpr std::size_t kListAhead = 16, kWallsAhead = 8;
     // not where most rows are empty (a dilute phase), which only pays for the prefetches
     const bool fetch_ahead = rows.offsets[un] > un;
+    // this chunk's near list: made in this pass from the whole rows, or read
+    NearRows no_near;
+    NearRows& near = near_on ? near_[static_cast<std::size_t>(tid)] : no_near;
+    const bool make_near = near_on && (near_refresh_ || near.lo != lo || near.hi != hi);
+    const bool read_near = near_on && !make_near;
+    if (make_near) {
+      near.lo = lo, near.hi = hi;
+      near.count.assign(hi - lo, 0);
+      near.entries.resize(rows.offsets[hi] - rows.offsets[lo]);
+    }
+    NearEntry* const near_entries = near.entries.data();
+    std::size_t near_end = 0;  // the pairs so far, in the loop's order
+    // read: the springs and flags of the pairs kNearAhead ahead (about 16 rows of a bed)
+    constexpr std::size_t kNearAhead = 48;
+    const auto prefetch_near = [&](std::size_t m) __attribute__((always_inline)) {
+      if (m >= near.size) return;
+      const std::size_t k = near_entries[m].entry;
+      __builtin_prefetch(rows.history + history_stride * k, 1);
+      __builtin_prefetch(rows.holds + k, 1);
+    };
     const auto prefetch_list = [&](std::size_t row) __attribute__((always_inline)) {
       const std::size_t b = rows.offsets[row];
       __builtin_prefetch(rows.neighbors + b);
@@ -349,12 +382,25 @@ void Engine::compute_forces(double dt) {
       __builtin_prefetch(rows.history + history_stride * b + 8, 1);
       __builtin_prefetch(rows.holds + b, 1);
     };
+    // the springs of the lowest wall the sphere may touch (most near a wall touch one),
+    // without a branch: a loop over the walls, a different count from sphere to sphere,
+    // was mispredicted, and took 4 % of a bed's time. A sphere near no wall fetches a
+    // line at hand (fetching the first wall's instead cost 2 %).
+    const double* wall_springs[kMaxWalls + 1];
+    for (std::size_t wl = 0; wl < nw; ++wl) wall_springs[wl] = wall_history_[wl].data();
+    double at_hand[kHistory];
+    wall_springs[kMaxWalls] = at_hand;
+    const std::uint16_t* const candidates = wall_candidates_.data();
+    const std::uint16_t* const masks = wall_mask_.data();
     const auto prefetch_walls = [&](std::size_t row) __attribute__((always_inline)) {
-      for (std::uint32_t bits = wall_candidates_[row] | wall_mask_[row]; bits != 0; bits &= bits - 1)
-        __builtin_prefetch(&wall_history_[static_cast<std::size_t>(__builtin_ctz(bits))][kHistory * row], 1);
+      const std::uint32_t bits = candidates[row] | masks[row];
+      const auto wl = static_cast<std::size_t>(__builtin_ctz(bits | (1u << kMaxWalls)));
+      const std::size_t near_wall = 0 - static_cast<std::size_t>(wl < kMaxWalls);  // all ones, or 0 (no branch)
+      __builtin_prefetch(wall_springs[wl] + (kHistory * row & near_wall), 1);
     };
     for (std::size_t i = hi; i-- > lo;) {
-      if (fetch_ahead && i >= lo + kListAhead) prefetch_list(i - kListAhead);
+      if (read_near) prefetch_near(near_end + kNearAhead);
+      else if (fetch_ahead && i >= lo + kListAhead) prefetch_list(i - kListAhead);
       if (i >= lo + kWallsAhead) prefetch_walls(i - kWallsAhead);
       for (int q = 0; q < 3; ++q) force[3 * i + q] = mass[i] * gravity[q], torque[3 * i + q] = 0.0;
       contact_count[i] = 0.0;
@@ -367,9 +413,11 @@ void Engine::compute_forces(double dt) {
       bool motion_read = false;
       const auto read_motion = [&] {
         if (motion_read) return;
+        const double* m = state.motion + motion::kStride * i;
         vi = load(p_.v, i), wi = load(p_.w, i);
-        vi_end = vi + load(p_.dv_end, i), wi_end = wi + load(p_.dw_end, i);
-        mi = mass[i], Ii = inertia[i];
+        vi_end = vi + Vec3(m[motion::kRecordDvEnd], m[motion::kRecordDvEnd + 1], m[motion::kRecordDvEnd + 2]);
+        wi_end = wi + Vec3(m[motion::kRecordDwEnd], m[motion::kRecordDwEnd + 1], m[motion::kRecordDwEnd + 2]);
+        mi = m[motion::kRecordMass], Ii = m[motion::kRecordInertia];
         motion_read = true;
       };
       const auto ti = static_cast<std::size_t>(type[i]);
@@ -378,31 +426,53 @@ void Engine::compute_forces(double dt) {
       // kSize neighbours), without branches: every entry is written at the batch's next
       // lane, which only a touching pair keeps (a branch on contact or not, about even in
       // a bed, was mispredicted about every other pair). The batch kernel reads the rest.
-      for (std::size_t k0 = rows.offsets[i], row_end = rows.offsets[i + 1]; k0 < row_end; k0 += PairBatch::kSize) {
-        const std::size_t k1 = std::min(row_end, k0 + PairBatch::kSize);
-        if (batch.count + static_cast<int>(k1 - k0) > PairBatch::kSize) flush();
-        int q = batch.count, n_lost = 0;
-        for (std::size_t k = k0; k < k1; ++k) {
-          const std::size_t j = rows.neighbors[k];
-          double r[3] = {xi[0] - x[3 * j], xi[1] - x[3 * j + 1], xi[2] - x[3 * j + 2]};
-          if (periodic) box.nearest_image(r);
-          const double rj = radius[j], rs = ri + rj;
-          const bool touching = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < rs * rs;
-          batch.rx[q] = r[0], batch.ry[q] = r[1], batch.rz[q] = r[2], batch.ri[q] = ri, batch.rj[q] = rj;
-          batch.slot_i[q] = i, batch.slot_j[q] = j, batch.entry[q] = k;
-          batch.pair[q] = nt_types == 1 ? 0 : pair_row + static_cast<std::size_t>(type[j]);
-          // a contact lost since the last step: its springs relax (below)
-          const bool held = rows.holds[k] != 0;
-          lost[n_lost] = k;
-          n_lost += (!touching) & held;
-          if (held != touching) rows.holds[k] = touching;  // rare: the list stays clean
-          q += touching;
+      // entry(m) gives the m-th pair's list entry and partner: the whole row's, or the
+      // near list's.
+      const auto test_pairs = [&](std::size_t m0, std::size_t m1, auto entry) __attribute__((always_inline)) {
+        for (; m0 < m1; m0 += PairBatch::kSize) {
+          const std::size_t m_end = std::min(m1, m0 + PairBatch::kSize);
+          if (batch.count + static_cast<int>(m_end - m0) > PairBatch::kSize) flush();
+          int q = batch.count, n_lost = 0;
+          for (std::size_t m = m0; m < m_end; ++m) {
+            const auto [k, j] = entry(m);
+            double r[3] = {xi[0] - x[3 * j], xi[1] - x[3 * j + 1], xi[2] - x[3 * j + 2]};
+            if (periodic) box.nearest_image(r);
+            const double rj = radius[j], rs = ri + rj;
+            const double d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+            const bool touching = d2 < rs * rs;
+            batch.rx[q] = r[0], batch.ry[q] = r[1], batch.rz[q] = r[2], batch.ri[q] = ri, batch.rj[q] = rj;
+            batch.slot_i[q] = i, batch.slot_j[q] = j, batch.entry[q] = k;
+            batch.pair[q] = nt_types == 1 ? 0 : pair_row + static_cast<std::size_t>(type[j]);
+            // a contact lost since the last step: its springs relax (below)
+            const bool held = rows.holds[k] != 0;
+            lost[n_lost] = k;
+            n_lost += (!touching) & held;
+            if (held != touching) rows.holds[k] = touching;  // rare: the list stays clean
+            q += touching;
+            if (make_near) {  // a pair that may touch before the near list expires
+              near_entries[near_end] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(j)};
+              near_end += d2 < (rs + near_margin) * (rs + near_margin);
+            }
+          }
+          for (int e = 0; e < n_lost; ++e) {
+            double* h = rows.history + history_stride * lost[e];
+            std::fill(h, h + history_stride, 0.0);
+          }
+          batch.count = q;
         }
-        for (int e = 0; e < n_lost; ++e) {
-          double* h = rows.history + history_stride * lost[e];
-          std::fill(h, h + history_stride, 0.0);
-        }
-        batch.count = q;
+      };
+      if (read_near) {
+        const std::size_t m0 = near_end;
+        near_end += near.count[hi - 1 - i];
+        test_pairs(m0, near_end, [&](std::size_t m) __attribute__((always_inline)) {
+          return std::pair<std::size_t, std::size_t>(near_entries[m].entry, near_entries[m].partner);
+        });
+      } else {
+        const std::size_t near_row = near_end;
+        test_pairs(rows.offsets[i], rows.offsets[i + 1], [&](std::size_t k) __attribute__((always_inline)) {
+          return std::pair<std::size_t, std::size_t>(k, rows.neighbors[k]);
+        });
+        if (make_near) near.count[hi - 1 - i] = static_cast<std::uint32_t>(near_end - near_row);
       }
       // the walls this sphere may touch (find_wall_candidates), and those it touched
       std::uint32_t mask = wall_mask_[i];
@@ -454,6 +524,7 @@ void Engine::compute_forces(double dt) {
       }
     }
     flush();  // the last contacts of the chunk
+    if (make_near) near.size = near_end;
 #pragma omp barrier
     // spilled reactions onto this thread's chunk, from every thread in thread order
     for (const auto& sp : spills_)
@@ -471,6 +542,12 @@ void Engine::compute_forces(double dt) {
   stats_.contacts = contacts;
   stats_.wall_contacts = wall_contacts;
   stats_.max_overlap = max_overlap;
+  if (near_on && near_refresh_) {
+    near_valid_ = true;
+    near_drift_ = 0.0;
+    ++near_builds_;
+  }
+  if (!near_on) near_valid_ = false;
 }
 
 template <bool Drift>
@@ -480,10 +557,12 @@ bool Engine::kick(double half_dt, double dt) {
   // pass of its own over the positions)
   const bool listed = list_.built_for(p_);
   int moved = 0;
+  double v2_max = 0.0;  // with the drift, the largest speed squared (the near lists' drift)
+  if constexpr (Drift) motion_.resize(motion::kStride * p_.size());  // spheres may have been added
   if (fluid_coupled_) {
     BassetHistory* basset = basset_.get();
     if (basset) basset->begin_step(dt);
-#pragma omp parallel for schedule(static) reduction(| : moved) if (n >= kParallelParticles)
+#pragma omp parallel for schedule(static) reduction(| : moved) reduction(max : v2_max) if (n >= kParallelParticles)
     for (long ii = 0; ii < n; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       const std::size_t b = 3 * i;
@@ -513,11 +592,12 @@ bool Engine::kick(double half_dt, double dt) {
         const Vec3 f = ur.cross(cm * wr + 2.0 * cs * spin);
         lift[0] = f[0], lift[1] = f[1], lift[2] = f[2];
       }
+      // the contact dashpots' end-of-step prediction (compute_forces): half a step of
+      // the last contact forces alone, as without the fluid
+      double dv_end[3], dw_end[3];
       if constexpr (Drift) {
-        // the contact dashpots' end-of-step prediction (compute_forces): half a step of
-        // the last contact forces alone, as without the fluid
         const double ip = half_dt / p_.mass[i];
-        for (std::size_t c = b; c < b + 3; ++c) p_.dv_end[c] = ip * p_.f[c], p_.dw_end[c] = iI * p_.t[c];
+        for (std::size_t c = 0; c < 3; ++c) dv_end[c] = ip * p_.f[b + c], dw_end[c] = iI * p_.t[b + c];
       }
       for (std::size_t c = b; c < b + 3; ++c) {
         const double uf = p_.fluid_velocity[c];
@@ -527,32 +607,37 @@ bool Engine::kick(double half_dt, double dt) {
         if constexpr (Drift) p_.x[c] += dt * p_.v[c];
       }
       if constexpr (Drift) {
+        v2_max = std::max(v2_max, p_.v[b] * p_.v[b] + p_.v[b + 1] * p_.v[b + 1] + p_.v[b + 2] * p_.v[b + 2]);
+        store_motion(i, dv_end, dw_end);
         if (listed) moved |= list_.moved_beyond_half_skin(&p_.x[b], i) ? 1 : 0;
       } else {
         if (basset) basset->finish(i, kb, &p_.v[b], &p_.fluid_velocity[b], &p_.history_impulse[b]);
       }
     }
+    if constexpr (Drift) max_step_ = dt * std::sqrt(v2_max);
     return Drift && (!listed || moved != 0);
   }
-#pragma omp parallel for schedule(static) reduction(| : moved) if (n >= kParallelParticles)
+#pragma omp parallel for schedule(static) reduction(| : moved) reduction(max : v2_max) if (n >= kParallelParticles)
   for (long ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const double im = half_dt / p_.mass[i], iI = half_dt / p_.inertia[i];
-    for (std::size_t c = 3 * i; c < 3 * i + 3; ++c) {
-      const double dv = im * p_.f[c], dw = iI * p_.t[c];
-      p_.v[c] += dv;
-      p_.w[c] += dw;
-      if constexpr (Drift) {
-        // the same half step of these forces predicts the step's end for the dashpots
-        p_.dv_end[c] = dv;
-        p_.dw_end[c] = dw;
-        p_.x[c] += dt * p_.v[c];
-      }
+    double dv[3], dw[3];
+    for (std::size_t c = 0; c < 3; ++c) {
+      const std::size_t k = 3 * i + c;
+      dv[c] = im * p_.f[k], dw[c] = iI * p_.t[k];
+      p_.v[k] += dv[c];
+      p_.w[k] += dw[c];
+      if constexpr (Drift) p_.x[k] += dt * p_.v[k];
     }
     if constexpr (Drift) {
+      const std::size_t b = 3 * i;
+      v2_max = std::max(v2_max, p_.v[b] * p_.v[b] + p_.v[b + 1] * p_.v[b + 1] + p_.v[b + 2] * p_.v[b + 2]);
+      // the same half step of these forces predicts the step's end for the dashpots
+      store_motion(i, dv, dw);
       if (listed) moved |= list_.moved_beyond_half_skin(&p_.x[3 * i], i) ? 1 : 0;
     }
   }
+  if constexpr (Drift) max_step_ = dt * std::sqrt(v2_max);
   return Drift && (!listed || moved != 0);
 }
 
@@ -565,11 +650,19 @@ void Engine::wrap_positions() {
 void Engine::step(double dt) {
   // Velocity Verlet: half kick and drift, forces at the new positions, half kick.
   const bool stale = kick<true>(0.5 * dt, dt);  // a sphere left half the skin, or some were added
+  near_drift_ += max_step_;
   if (s_.periodic.any()) wrap_positions();
   if (stale) rebuild();
   time_ += dt;
   compute_forces(dt);
   kick<false>(0.5 * dt, dt);
+}
+
+std::size_t Engine::near_pairs() const {
+  if (!near_valid_) return 0;
+  std::size_t n = 0;
+  for (const auto& r : near_) n += r.size;
+  return n;
 }
 
 double Engine::kinetic_energy() const {
@@ -688,6 +781,7 @@ void Engine::deserialize(const std::vector<double>& d) {
   rebuilds_since_reorder_ = static_cast<long>(d.at(k++));
   list_.deserialize(std::vector<double>(d.begin() + static_cast<long>(k), d.end()), n);
   wall_candidates_.clear();  // found again from the list's build positions
+  near_valid_ = false;       // and the near lists from the positions
   estimate_row_work();       // and so is the threads' split
   // walls in contact: those with a non-zero history (clearing a zero one is a no-op, so
   // this reproduces the uninterrupted run exactly)

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/aligned_allocator.hpp"
 #include "dem/basset_history.hpp"
 #include "dem/contact_parameters.hpp"
 #include "dem/hertz_mindlin.hpp"
@@ -45,6 +46,10 @@ struct EngineSettings {
   Vec3 gravity = Vec3(0, 0, -9.81);
   double skin = 0.0;           ///< absolute (m); 0: a quarter of the largest diameter
   int reorder_every = 20;      ///< neighbour rebuilds between reorderings by cell
+  /// Near lists (Engine::near_): the force loop tests only the listed pairs that may
+  /// touch soon. The same contacts in the same order, so the same results bit for bit;
+  /// off only to compare.
+  bool near_lists = true;
   PeriodicBox periodic;        ///< periodic sides (none by default)
 };
 
@@ -106,6 +111,13 @@ class Engine {
   long neighbor_builds() const { return list_.builds(); }
   /// Pairs in the neighbour list (each once).
   std::size_t neighbor_pairs() const { return list_.entries(); }
+  /// Pairs in the near lists (each once; 0 when they are off or not made yet).
+  std::size_t near_pairs() const;
+  /// Near lists made since the engine was prepared.
+  long near_list_builds() const { return near_builds_; }
+  /// The near lists' margin: pairs closer than it beyond contact are in them (m).
+  double near_margin() const { return kNearMarginOfSkin * skin_; }
+  static constexpr double kNearMarginOfSkin = 0.25;
 
   /// Default and largest accepted DEM step as fractions of the Rayleigh time. Measured
   /// over the arrival phase of the contact (docs/validation.md 3): restitution within
@@ -143,6 +155,8 @@ class Engine {
   /// returns whether the neighbour list must be rebuilt before the forces.
   template <bool Drift>
   bool kick(double half_dt, double dt);
+  /// The motion record of slot i: the prediction dv_end, dw_end, mass, inertia.
+  void store_motion(std::size_t i, const double* dv_end, const double* dw_end);
   /// Periodic sides: positions back into the box after a drift.
   void wrap_positions();
 
@@ -156,6 +170,9 @@ class Engine {
   // wall, neighbours in the arrays, read neighbouring memory; checkpoints keep them
   // particle by particle)
   std::vector<std::vector<double>> wall_history_;
+  // per slot: what the contact kernel reads of the sphere (contact_batch.hpp, motion::),
+  // written by the first half kick; not in checkpoints (the kick writes it anew)
+  std::vector<double, AlignedAllocator<double>> motion_;
   struct Spill {
     std::size_t slot;
     Vec3 force, torque;
@@ -171,6 +188,26 @@ class Engine {
   // n + 1 values, or empty until the list is built
   std::vector<double> row_work_;
   StepStats stats_;
+  // Near lists, one per thread for the rows of its chunk: of the neighbour list's pairs,
+  // those closer than near_margin() beyond contact when they were made, in the force
+  // loop's order (rows downwards), with each row's count. A pair left out cannot touch
+  // until some sphere has moved half the margin: near_drift_, the sum over the steps of
+  // the largest step of any sphere, bounds that. In a settled bed half the listed pairs
+  // are farther apart, and testing them took a third of the force loop.
+  struct NearEntry {
+    std::uint32_t entry, partner;  ///< the pair's neighbour-list entry, and its partner
+  };
+  struct NearRows {
+    std::size_t lo = 0, hi = 0, size = 0;  ///< the chunk it was made for; its pairs
+    std::vector<std::uint32_t> count;      ///< per row of the chunk, from its last row down
+    std::vector<NearEntry> entries;
+  };
+  std::vector<NearRows> near_;
+  double near_drift_ = 0.0;
+  bool near_valid_ = false;
+  bool near_refresh_ = false;  // this force evaluation makes them anew (shared by the threads)
+  long near_builds_ = 0;
+  double max_step_ = 0.0;  // the last drift's largest step of a sphere (m)
   double skin_ = 0.0;
   long rebuilds_since_reorder_ = 0;
   bool prepared_ = false;

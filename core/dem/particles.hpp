@@ -14,9 +14,9 @@ namespace demvof::dem {
 constexpr long kParallelParticles = 512;
 
 /// Reorder per-particle blocks of `stride` values: new slot s takes old slot perm[s].
-template <class T>
-void permute_blocks(std::vector<T>& values, const std::vector<std::size_t>& perm, std::size_t stride) {
-  std::vector<T> moved(stride * perm.size());
+template <class T, class Allocator>
+void permute_blocks(std::vector<T, Allocator>& values, const std::vector<std::size_t>& perm, std::size_t stride) {
+  std::vector<T, Allocator> moved(stride * perm.size());
   for (std::size_t s = 0; s < perm.size(); ++s)
     for (std::size_t c = 0; c < stride; ++c) moved[stride * s + c] = values[stride * perm[s] + c];
   values.swap(moved);
@@ -44,10 +44,6 @@ struct ParticleArrays {
   std::vector<double> saffman_coefficient; ///< n: c_S of the shear lift c_S (u_f - v) x curl(u_f), curl = 2 spin_f, kg
   std::vector<double> basset_coefficient;  ///< n: K of the Basset force (3/2) d^2 sqrt(pi rho_f mu_f), kg / s^(1/2)
   std::vector<double> history_impulse;     ///< 3n: the Basset force's impulse since the coupling reset it, N s
-  // The engine's, per step (not in checkpoints: the first half kick writes them anew):
-  // half a step of the last forces' accelerations, the contact dashpots' prediction of v
-  // and w at the step's end (theory D-6a).
-  std::vector<double> dv_end, dw_end;  ///< 3n each
   // The coupling's self-induced-velocity estimate, self_induced_stride values a particle
   // (0: off); it is state, so checkpoints carry it and it moves with the particle.
   std::vector<double> self_induced;
@@ -64,9 +60,9 @@ struct ParticleArrays {
  private:
   // every per-particle array in one of two lists, so that resize, append and permute
   // cannot miss one: 3 components per particle, and one
-  std::array<std::vector<double>*, 13> vector_arrays() {
+  std::array<std::vector<double>*, 11> vector_arrays() {
     return {&x, &v, &w, &f, &t, &fluid_force, &fluid_velocity, &virtual_mass_force, &step_start_velocity, &fluid_spin,
-            &history_impulse, &dv_end, &dw_end};
+            &history_impulse};
   }
   std::array<std::vector<double>*, 13> scalar_arrays() {
     return {&radius,    &mass,          &inertia,           &id,
