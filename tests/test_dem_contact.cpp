@@ -599,7 +599,8 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
   state.v = v.data(), state.w = w.data(), state.motion = records.data();
   state.history = springs.data(), state.history_stride = stride;
   state.constants = constants;
-  hertz_mindlin_batch<Model, OneType>(b, state, dt, 1.0 / dt);
+  const double overlap_ratio = hertz_mindlin_batch<Model, OneType>(b, state, dt, 1.0 / dt);
+  double largest = 0.0;
   for (int q = 0; q < count; ++q) {
     const PairConstants& c = constants[b.pair[q]];
     std::array<double, 6> h = history[static_cast<std::size_t>(q)];
@@ -609,14 +610,17 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
     const Vec3 ft = s.force - s.force.dot(g.n) * g.n;
     const double fn = s.force.dot(g.n);
     sliding += fn > 0.0 && std::abs(ft.norm() - c.friction * fn) < 1e-9 * s.force.norm();
-    const double ri = b.ri[q];
+    const double ri = b.ri[q], rj = b.rj[q];
+    largest = std::max(largest, g.overlap / (2.0 * std::min(ri, rj)));
     const Vec3 f(b.fx[q], b.fy[q], b.fz[q]);
-    const Vec3 ti = Vec3(b.tx[q], b.ty[q], b.tz[q]) - ri * Vec3(b.cx[q], b.cy[q], b.cz[q]);
+    const Vec3 ti(b.tix[q], b.tiy[q], b.tiz[q]), tj(b.tjx[q], b.tjy[q], b.tjz[q]);
     const Vec3 ts = s.torque_rolling - ri * s.n_cross_ft;
+    const Vec3 ts_j = -s.torque_rolling - rj * s.n_cross_ft;  // on the partner
     // rounding relative to the terms that may cancel: the Hertz spring against its dashpot
     const double spring = 4.0 / 3.0 * c.e_eff * std::sqrt(g.r_eff) * std::pow(g.overlap, 1.5);
     EXPECT_LE((f - s.force).norm(), 1e-12 * (s.force.norm() + spring)) << "contact " << q;
     EXPECT_LE((ti - ts).norm(), 1e-11 * (ts.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
+    EXPECT_LE((tj - ts_j).norm(), 1e-11 * (ts_j.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
     const Vec3 xi(b.hx[q], b.hy[q], b.hz[q]), xs(h[0], h[1], h[2]);
     EXPECT_LE((xi - xs).norm(), 1e-12 * (xs.norm() + xi_before.norm()) + 1e-30) << "contact " << q;
     if (Model == RollingModel::epsd) {
@@ -626,6 +630,9 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
   }
   EXPECT_GT(sliding, 4) << "some contacts must slide (the Coulomb branch)";
   EXPECT_LT(sliding, count - 4) << "and some must stick";
+  // (the overlap is a difference of lengths about the diameter: rounding of a few 1e-16
+  // of the diameter, not of the overlap)
+  EXPECT_NEAR(overlap_ratio, largest, 1e-15) << "the largest overlap over the smaller diameter";
 }
 }  // namespace
 

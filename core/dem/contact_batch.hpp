@@ -56,11 +56,11 @@ struct PairBatch {
   // the spheres' motion records, transposed: value c of lane b's i and j
   alignas(64) double motion_i[motion::kValues][kSize], motion_j[motion::kValues][kSize];
   // outputs: the springs (written back by the caller: a store through each contact's
-  // index would be a scatter, which keeps GCC from vectorising the loop), force on i,
-  // n x F_t, rolling torque on i, overlap
+  // index would be a scatter, which keeps GCC from vectorising the loop), the force on
+  // i (j takes its negative) and the torques on i and on j
   alignas(64) double hx[kSize], hy[kSize], hz[kSize], mrx[kSize], mry[kSize], mrz[kSize];
-  alignas(64) double fx[kSize], fy[kSize], fz[kSize], cx[kSize], cy[kSize], cz[kSize];
-  alignas(64) double tx[kSize], ty[kSize], tz[kSize], overlap[kSize];
+  alignas(64) double fx[kSize], fy[kSize], fz[kSize];
+  alignas(64) double tix[kSize], tiy[kSize], tiz[kSize], tjx[kSize], tjy[kSize], tjz[kSize];
 };
 
 /// Lanes b .. b+3 of the spheres `slot` into out[c][b .. b+3] (c: motion::kV ...): per
@@ -99,13 +99,14 @@ struct PairBatch {
   transpose(r1, motion::kRecord + 4, 4);
 }
 
-/// Evaluate every contact of the batch (overlap > 0 for each: the caller filtered them).
+/// Evaluate every contact of the batch (overlap > 0 for each: the caller filtered them);
+/// returns the largest overlap over the smaller diameter of the pair (0 for none).
 /// The lanes from count to the next multiple of kLanes are overwritten (padding).
 /// OneType: all pairs have the constants s.constants[0], held in registers rather than
 /// gathered contact by contact.
 template <RollingModel Model, bool OneType>
-[[gnu::always_inline]] inline void hertz_mindlin_batch(PairBatch& p, const SphereState& s, double dt, double inv_dt) {
-  if (p.count == 0) return;
+[[gnu::always_inline]] inline double hertz_mindlin_batch(PairBatch& p, const SphereState& s, double dt, double inv_dt) {
+  if (p.count == 0) return 0.0;
   // The lanes up to the next multiple of 8 (the widest vector, AVX-512) get copies of the
   // first contact, so that the loop runs in the vector registers to its end: the scalar
   // remainder loop (up to 7 contacts a batch) took a quarter of the kernel's time in a
@@ -122,7 +123,8 @@ template <RollingModel Model, bool OneType>
   }
   const std::size_t hs = s.history_stride;
   const PairConstants first = s.constants[0];
-#pragma omp simd
+  double overlap_ratio = 0.0;
+#pragma omp simd reduction(max : overlap_ratio)
   for (int b = 0; b < count; ++b) {
     const PairConstants& c = OneType ? first : s.constants[p.pair[b]];
     // the springs indexed from the array itself (through a pointer to the entry, GCC
@@ -152,11 +154,17 @@ template <RollingModel Model, bool OneType>
     // a spring shorter than 1e-80 m is not turned (the product below must not underflow)
     const bool turn = (hr != 0.0) & (proj2_d2 > 1e-160 * d2);
     const double pd = turn ? proj2_d2 : 1.0;
-    const double inv_a = 1.0 / (d * sr * sm * si * pd);
-    const double inv_d = inv_a * sr * sm * si * pd;
-    const double r_eff = ri * rj * (d * sm * si * pd) * inv_a, m_eff = mi * mj * (d * sr * si * pd) * inv_a;
-    const double i_eff = ii * ij * (d * sr * sm * pd) * inv_a;
-    const double keep = turn ? std::sqrt(len2 * d2 * (d * sr * sm * si) * inv_a) : 1.0;
+    // one reciprocal of the product of d, R_i + R_j, m_i + m_j, I_i + I_j, the spring's
+    // projection and the smaller diameter: each by the product of the others
+    const double dm = 2.0 * std::min(ri, rj);
+    const double up_r = d * sr, up_m = up_r * sm, up_i = up_m * si, up_p = up_i * pd;  // products from the left
+    const double dn_p = pd * dm, dn_i = si * dn_p, dn_m = sm * dn_i, dn_r = sr * dn_m;  // from the right
+    const double inv_a = 1.0 / (up_p * dm);
+    const double inv_d = inv_a * dn_r;
+    const double r_eff = ri * rj * (d * dn_m) * inv_a, m_eff = mi * mj * (up_r * dn_i) * inv_a;
+    const double i_eff = ii * ij * (up_m * dn_p) * inv_a;
+    const double keep = turn ? std::sqrt(len2 * d2 * (up_i * dm) * inv_a) : 1.0;
+    overlap_ratio = std::max(overlap_ratio, overlap * up_p * inv_a);
     const double nx = p.rx[b] * inv_d, ny = p.ry[b] * inv_d, nz = p.rz[b] * inv_d;
     const auto& ai = p.motion_i;  // [value][lane]
     const auto& aj = p.motion_j;
@@ -225,8 +233,8 @@ template <RollingModel Model, bool OneType>
     p.hy[b] = hold ? -(fty + ct * ety) * inv_st : hy;
     p.hz[b] = hold ? -(ftz + ct * etz) * inv_st : hz;
     p.fx[b] = fn * nx + ftx, p.fy[b] = fn * ny + fty, p.fz[b] = fn * nz + ftz;
-    p.cx[b] = ny * ftz - nz * fty, p.cy[b] = nz * ftx - nx * ftz, p.cz[b] = nx * fty - ny * ftx;
-    p.overlap[b] = overlap;
+    // n x F_t: i takes -R_i of it, j -R_j (theory 5.3)
+    const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
 
     // rolling resistance about axes in the tangent plane
     double tx = 0.0, ty = 0.0, tz = 0.0;
@@ -245,8 +253,10 @@ template <RollingModel Model, bool OneType>
       const double damp = damped ? c.rolling_damping * 2.0 * std::sqrt(i_eff * kr) : 0.0;
       tx = mx - damp * wrx, ty = my - damp * wry, tz = mz - damp * wrz;
     }
-    p.tx[b] = tx, p.ty[b] = ty, p.tz[b] = tz;
+    p.tix[b] = tx - ri * cx, p.tiy[b] = ty - ri * cy, p.tiz[b] = tz - ri * cz;
+    p.tjx[b] = -(rj * cx + tx), p.tjy[b] = -(rj * cy + ty), p.tjz[b] = -(rj * cz + tz);
   }
+  return overlap_ratio;
 }
 
 }  // namespace demvof::dem

@@ -33,20 +33,21 @@ inline Vec3 load(const std::vector<double>& a, std::size_t i) { return Vec3(a[3 
 // the SSE2 of every x86-64), chosen when the program starts: one portable binary.
 #define DEMVOF_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 template <RollingModel Model, bool OneType>
-DEMVOF_VECTOR_CLONES void batch_of(PairBatch& b, const SphereState& s, double dt, double inv_dt) {
-  hertz_mindlin_batch<Model, OneType>(b, s, dt, inv_dt);
+DEMVOF_VECTOR_CLONES double batch_of(PairBatch& b, const SphereState& s, double dt, double inv_dt) {
+  return hertz_mindlin_batch<Model, OneType>(b, s, dt, inv_dt);
 }
 template <bool OneType>
-void evaluate_batch_of(PairBatch& batch, const SphereState& s, double dt, double inv_dt, RollingModel model) {
+double evaluate_batch_of(PairBatch& batch, const SphereState& s, double dt, double inv_dt, RollingModel model) {
   switch (model) {
-    case RollingModel::none: batch_of<RollingModel::none, OneType>(batch, s, dt, inv_dt); break;
-    case RollingModel::cdt: batch_of<RollingModel::cdt, OneType>(batch, s, dt, inv_dt); break;
-    case RollingModel::epsd: batch_of<RollingModel::epsd, OneType>(batch, s, dt, inv_dt); break;
+    case RollingModel::none: return batch_of<RollingModel::none, OneType>(batch, s, dt, inv_dt);
+    case RollingModel::cdt: return batch_of<RollingModel::cdt, OneType>(batch, s, dt, inv_dt);
+    case RollingModel::epsd: return batch_of<RollingModel::epsd, OneType>(batch, s, dt, inv_dt);
   }
+  return 0.0;
 }
-void evaluate_batch(PairBatch& batch, const SphereState& s, double dt, double inv_dt, RollingModel model, bool one_type) {
-  if (one_type) evaluate_batch_of<true>(batch, s, dt, inv_dt, model);
-  else evaluate_batch_of<false>(batch, s, dt, inv_dt, model);
+/// The batch's contacts; returns the largest overlap over the smaller diameter.
+double evaluate_batch(PairBatch& batch, const SphereState& s, double dt, double inv_dt, RollingModel model, bool one_type) {
+  return one_type ? evaluate_batch_of<true>(batch, s, dt, inv_dt, model) : evaluate_batch_of<false>(batch, s, dt, inv_dt, model);
 }
 }  // namespace
 
@@ -303,7 +304,6 @@ void Engine::compute_forces(double dt) {
     const double* const type = p_.type.data();
     double* const force = p_.f.data();
     double* const torque = p_.t.data();
-    double* const contact_count = p_.contacts.data();
     const Vec3 gravity = s_.gravity;
     const RollingModel rolling_model = s_.rolling_model;
     const PeriodicBox box = s_.periodic;
@@ -314,26 +314,23 @@ void Engine::compute_forces(double dt) {
     state.constants = pp_.data();
     // evaluate the gathered contacts and scatter their forces: onto i (this chunk's) and
     // the partner j, directly in this chunk, else through the spill list
+    // (the kernel gives both torques and the largest overlap; the contact counts come
+    // from the list's flags when they are asked for, contact_counts)
     const auto flush = [&] {
-      evaluate_batch(batch, state, dt, inv_dt, rolling_model, nt_types == 1);
+      max_overlap = std::max(max_overlap, evaluate_batch(batch, state, dt, inv_dt, rolling_model, nt_types == 1));
       for (int q = 0; q < batch.count; ++q) {
         const std::size_t i = batch.slot_i[q], j = batch.slot_j[q];
-        const double f[3] = {batch.fx[q], batch.fy[q], batch.fz[q]}, c[3] = {batch.cx[q], batch.cy[q], batch.cz[q]};
-        const double m[3] = {batch.tx[q], batch.ty[q], batch.tz[q]};
-        const double ri = batch.ri[q], rj = batch.rj[q];
-        for (int e = 0; e < 3; ++e) force[3 * i + e] += f[e], torque[3 * i + e] += m[e] - ri * c[e];
-        contact_count[i] += 1;
+        const double f[3] = {batch.fx[q], batch.fy[q], batch.fz[q]};
+        const double ti[3] = {batch.tix[q], batch.tiy[q], batch.tiz[q]}, tj[3] = {batch.tjx[q], batch.tjy[q], batch.tjz[q]};
+        for (int e = 0; e < 3; ++e) force[3 * i + e] += f[e], torque[3 * i + e] += ti[e];
         if (j < hi) {
-          for (int e = 0; e < 3; ++e) force[3 * j + e] -= f[e], torque[3 * j + e] -= rj * c[e] + m[e];
-          contact_count[j] += 1;
+          for (int e = 0; e < 3; ++e) force[3 * j + e] -= f[e], torque[3 * j + e] += tj[e];
         } else {
-          spill.push_back({j, Vec3(-f[0], -f[1], -f[2]), Vec3(-rj * c[0] - m[0], -rj * c[1] - m[1], -rj * c[2] - m[2])});
+          spill.push_back({j, Vec3(-f[0], -f[1], -f[2]), Vec3(tj[0], tj[1], tj[2])});
         }
         double* h = rows.history + history_stride * batch.entry[q];
         h[0] = batch.hx[q], h[1] = batch.hy[q], h[2] = batch.hz[q];
         if (epsd) h[3] = batch.mrx[q], h[4] = batch.mry[q], h[5] = batch.mrz[q];
-        const double diameter = 2.0 * std::min(ri, rj);  // divides only on a new largest overlap
-        if (batch.overlap[q] > max_overlap * diameter) max_overlap = batch.overlap[q] / diameter;
       }
       contacts += batch.count;
       batch.count = 0;
@@ -403,7 +400,6 @@ void Engine::compute_forces(double dt) {
       else if (fetch_ahead && i >= lo + kListAhead) prefetch_list(i - kListAhead);
       if (i >= lo + kWallsAhead) prefetch_walls(i - kWallsAhead);
       for (int q = 0; q < 3; ++q) force[3 * i + q] = mass[i] * gravity[q], torque[3 * i + q] = 0.0;
-      contact_count[i] = 0.0;
       const Vec3 xi = load(p_.x, i);
       const double ri = radius[i];
       // i's motion, read at its first contact (most spheres of a dilute phase have none):
@@ -479,7 +475,7 @@ void Engine::compute_forces(double dt) {
       const std::uint32_t wall_bits = wall_candidates_[i] | mask;
       if (wall_bits == 0) continue;
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-      double nc = 0;
+      bool touched = false;
       for (std::uint32_t unchecked = wall_bits; unchecked != 0; unchecked &= unchecked - 1) {
         const auto wl = static_cast<std::size_t>(__builtin_ctz(unchecked));  // the lowest wall left
         const std::uint32_t bit = 1u << wl;
@@ -513,15 +509,13 @@ void Engine::compute_forces(double dt) {
         const Vec3 arm = xi - wc.gap * wc.normal - walls_[wl].point;
         loads[wl].force -= c.force;
         loads[wl].torque -= arm.cross(c.force) + c.torque_rolling;
-        nc += 1;
+        touched = true;
         ++wall_contacts;
         if (g.overlap > max_overlap * 2.0 * ri) max_overlap = g.overlap / (2.0 * ri);
       }
       wall_mask_[i] = static_cast<std::uint16_t>(mask);
-      if (nc > 0) {  // the walls' share
+      if (touched)  // the walls' share
         for (int q = 0; q < 3; ++q) force[3 * i + q] += f[q], torque[3 * i + q] += t[q];
-        contact_count[i] += nc;
-      }
     }
     flush();  // the last contacts of the chunk
     if (make_near) near.size = near_end;
@@ -531,7 +525,6 @@ void Engine::compute_forces(double dt) {
       for (const auto& e : sp)
         if (e.slot >= lo && e.slot < hi) {
           for (int q = 0; q < 3; ++q) p_.f[3 * e.slot + q] += e.force[q], p_.t[3 * e.slot + q] += e.torque[q];
-          p_.contacts[e.slot] += 1;
         }
   }
   wall_loads_.assign(nw, WallLoad{});
@@ -658,6 +651,16 @@ void Engine::step(double dt) {
   kick<false>(0.5 * dt, dt);
 }
 
+std::vector<double> Engine::contact_counts() const {
+  std::vector<double> count(p_.size(), 0.0);
+  if (!list_.built_for(p_)) return count;  // no force evaluation on these spheres yet
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    for (std::size_t k = list_.begin(i); k < list_.end(i); ++k)
+      if (list_.in_contact(k)) count[i] += 1, count[list_.neighbor(k)] += 1;
+  for (std::size_t i = 0; i < std::min(wall_mask_.size(), p_.size()); ++i) count[i] += __builtin_popcount(wall_mask_[i]);
+  return count;
+}
+
 std::size_t Engine::near_pairs() const {
   if (!near_valid_) return 0;
   std::size_t n = 0;
@@ -720,8 +723,9 @@ std::vector<double> Engine::serialize() const {
   std::vector<double> d;
   const std::size_t n = p_.size();
   d.push_back(static_cast<double>(n));
+  const std::vector<double> counts = contact_counts();
   for (const auto* a : {&p_.x, &p_.v, &p_.w, &p_.f, &p_.t, &p_.radius, &p_.mass, &p_.inertia, &p_.id, &p_.band,
-                        &p_.type, &p_.contacts})
+                        &p_.type, &counts})
     d.insert(d.end(), a->begin(), a->end());
   for (std::size_t i = 0; i < n; ++i)  // the wall history per particle, then per wall
     for (const auto& h : wall_history_) d.insert(d.end(), &h[kHistory * i], &h[kHistory * i] + kHistory);
@@ -745,8 +749,9 @@ void Engine::deserialize(const std::vector<double>& d) {
   const std::size_t nw = walls_.size();
   wall_history_.assign(nw, std::vector<double>(kHistory * n, 0.0));
   std::size_t k = 1;
+  std::vector<double> counts(n);  // the contact counts: found again from the list (contact_counts)
   for (auto* a : {&p_.x, &p_.v, &p_.w, &p_.f, &p_.t, &p_.radius, &p_.mass, &p_.inertia, &p_.id, &p_.band,
-                  &p_.type, &p_.contacts}) {
+                  &p_.type, &counts}) {
     if (k + a->size() > d.size()) throw std::runtime_error("DEM checkpoint is truncated");
     std::copy(d.begin() + static_cast<long>(k), d.begin() + static_cast<long>(k + a->size()), a->begin());
     k += a->size();

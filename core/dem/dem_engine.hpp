@@ -111,6 +111,9 @@ class Engine {
   long neighbor_builds() const { return list_.builds(); }
   /// Pairs in the neighbour list (each once).
   std::size_t neighbor_pairs() const { return list_.entries(); }
+  /// Per sphere, its contacts (spheres and walls) at the last force evaluation, from the
+  /// list's flags and the walls' (counted when asked for, not in the force loop).
+  std::vector<double> contact_counts() const;
   /// Pairs in the near lists (each once; 0 when they are off or not made yet).
   std::size_t near_pairs() const;
   /// Near lists made since the engine was prepared.

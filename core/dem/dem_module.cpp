@@ -414,7 +414,7 @@ void DemModule::setup(State& state) {
     v.scalars["id"] = p.id;
     v.scalars["band"] = p.band;
     v.scalars["type"] = p.type;
-    v.scalars["contacts"] = p.contacts;
+    v.scalars["contacts"] = engine_->contact_counts();
     return v;
   };
 }

@@ -50,6 +50,8 @@ class NeighborList {
   std::size_t end(std::size_t i) const { return offsets_[i + 1]; }
   std::size_t neighbor(std::size_t k) const { return neighbors_[k]; }
   std::size_t entries() const { return neighbors_.size(); }
+  /// Whether entry k's pair touched at the last force evaluation (its Rows::holds flag).
+  bool in_contact(std::size_t k) const { return holds_[k] != 0; }
   /// The list's arrays for the force loop, as raw pointers it holds in registers
   /// (accessors' loads through the list would be repeated after every byte store: a
   /// char store may alias anything).

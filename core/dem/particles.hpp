@@ -29,7 +29,6 @@ struct ParticleArrays {
   std::vector<double> id;    ///< stable identity (double: stored with the others)
   std::vector<double> band;  ///< initial height band: 0 bottom, 1 middle, 2 top
   std::vector<double> type;  ///< particle type (material), 0 .. types - 1
-  std::vector<double> contacts;  ///< contact count of the last force evaluation
   // Fluid coupling, set once per fluid step and held through its DEM sub-steps (not in
   // checkpoints: the coupling recomputes them from the fluid at the start of each step).
   std::vector<double> fluid_force;     ///< 3n: explicit fluid force (pressure gradient, ...), N
@@ -64,11 +63,10 @@ struct ParticleArrays {
     return {&x, &v, &w, &f, &t, &fluid_force, &fluid_velocity, &virtual_mass_force, &step_start_velocity, &fluid_spin,
             &history_impulse};
   }
-  std::array<std::vector<double>*, 13> scalar_arrays() {
-    return {&radius,    &mass,          &inertia,           &id,
-            &band,      &type,          &contacts,          &drag_beta,
-            &added_mass, &rotation_beta, &magnus_coefficient, &saffman_coefficient,
-            &basset_coefficient};
+  std::array<std::vector<double>*, 12> scalar_arrays() {
+    return {&radius,     &mass,          &inertia,            &id,
+            &band,       &type,          &drag_beta,          &added_mass,
+            &rotation_beta, &magnus_coefficient, &saffman_coefficient, &basset_coefficient};
   }
 };
 
