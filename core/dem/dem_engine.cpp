@@ -300,7 +300,6 @@ void Engine::compute_forces(double dt) {
     // through the shared particle arrays after each store).
     const double* const x = p_.x.data();
     const double* const radius = p_.radius.data();
-    const double* const mass = p_.mass.data();
     const double* const type = p_.type.data();
     double* const force = p_.f.data();
     double* const torque = p_.t.data();
@@ -399,7 +398,9 @@ void Engine::compute_forces(double dt) {
       if (read_near) prefetch_near(near_end + kNearAhead);
       else if (fetch_ahead && i >= lo + kListAhead) prefetch_list(i - kListAhead);
       if (i >= lo + kWallsAhead) prefetch_walls(i - kWallsAhead);
-      for (int q = 0; q < 3; ++q) force[3 * i + q] = mass[i] * gravity[q], torque[3 * i + q] = 0.0;
+      // (the mass from the motion record, whose line the kernel reads anyway)
+      const double gravity_mass = state.motion[motion::kStride * i + motion::kRecordMass];
+      for (int q = 0; q < 3; ++q) force[3 * i + q] = gravity_mass * gravity[q], torque[3 * i + q] = 0.0;
       const Vec3 xi = load(p_.x, i);
       const double ri = radius[i];
       // i's motion, read at its first contact (most spheres of a dilute phase have none):
@@ -416,7 +417,7 @@ void Engine::compute_forces(double dt) {
         mi = m[motion::kRecordMass], Ii = m[motion::kRecordInertia];
         motion_read = true;
       };
-      const auto ti = static_cast<std::size_t>(type[i]);
+      const auto ti = nt_types == 1 ? std::size_t{0} : static_cast<std::size_t>(type[i]);  // one type: not read
       const std::size_t pair_row = ti * nt_types;
       // The row in pieces that fit the batch (one piece but for a sphere with more than
       // kSize neighbours), without branches: every entry is written at the batch's next
