@@ -391,8 +391,8 @@ void Engine::compute_forces(double dt) {
     const auto prefetch_walls = [&](std::size_t row) __attribute__((always_inline)) {
       const std::uint32_t bits = candidates[row] | masks[row];
       const auto wl = static_cast<std::size_t>(__builtin_ctz(bits | (1u << kMaxWalls)));
-      const std::size_t near_wall = 0 - static_cast<std::size_t>(wl < kMaxWalls);  // all ones, or 0 (no branch)
-      __builtin_prefetch(wall_springs[wl] + (kHistory * row & near_wall), 1);
+      const std::size_t has_wall = 0 - static_cast<std::size_t>(wl < kMaxWalls);  // all ones, or 0 (no branch)
+      __builtin_prefetch(wall_springs[wl] + (kHistory * row & has_wall), 1);
     };
     for (std::size_t i = hi; i-- > lo;) {
       if (read_near) prefetch_near(near_end + kNearAhead);
