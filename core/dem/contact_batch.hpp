@@ -108,9 +108,9 @@ template <RollingModel Model, bool OneType>
 [[gnu::always_inline]] inline double hertz_mindlin_batch(PairBatch& p, const SphereState& s, double dt, double inv_dt) {
   if (p.count == 0) return 0.0;
   // The lanes up to the next multiple of 8 (the widest vector, AVX-512) get copies of the
-  // first contact, so that the loop runs in the vector registers to its end: the scalar
-  // remainder loop (up to 7 contacts a batch) took a quarter of the kernel's time in a
-  // bed. Their outputs are not read.
+  // first contact, so that the loop runs in the vector registers to its end instead of a
+  // scalar remainder of up to 7 contacts (a quarter of the kernel's samples in a bed,
+  // though padded lanes cost about as much: the same speed). Their outputs are not read.
   const int count = (p.count + PairBatch::kLanes - 1) / PairBatch::kLanes * PairBatch::kLanes;
   for (int b = p.count; b < count; ++b) {
     p.rx[b] = p.rx[0], p.ry[b] = p.ry[0], p.rz[b] = p.rz[0], p.ri[b] = p.ri[0], p.rj[b] = p.rj[0];
@@ -131,11 +131,12 @@ template <RollingModel Model, bool OneType>
     // does not take its second and third value for gathers and leaves the loop scalar)
     const std::size_t e = hs * p.entry[b];
     constexpr bool kRolling = Model != RollingModel::none;
-    // The divider (square roots and divisions, several times the cost of a multiply and
-    // not pipelined) bounds this loop: the divisions of one stage share one reciprocal
-    // of their product (stage A: the distance, the effective radius, mass and inertia,
-    // the spring's rotation; stage B: the friction cap, the spring's hold and the
-    // rolling cap), 8 divider operations a contact instead of 14.
+    // Square roots and divisions take the divider, several times the cost of a multiply
+    // and not pipelined: the divisions of one stage share one reciprocal of their
+    // product (stage A: the distance, the effective radius, mass and inertia, the
+    // spring's rotation, the overlap ratio; stage B: the friction cap, the spring's hold
+    // and the rolling cap), 8 divider operations a contact instead of 14 (measured the
+    // same speed: the divider is not what bounds this loop).
     const double d2 = p.rx[b] * p.rx[b] + p.ry[b] * p.ry[b] + p.rz[b] * p.rz[b];
     const double d = std::sqrt(d2);
     const double ri = p.ri[b], rj = p.rj[b];

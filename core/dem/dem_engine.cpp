@@ -608,7 +608,7 @@ bool Engine::kick(double half_dt, double dt) {
         if (basset) basset->finish(i, kb, &p_.v[b], &p_.fluid_velocity[b], &p_.history_impulse[b]);
       }
     }
-    if constexpr (Drift) max_step_ = dt * std::sqrt(v2_max);
+    if constexpr (Drift) near_drift_ += dt * std::sqrt(v2_max);  // the largest step of a sphere
     return Drift && (!listed || moved != 0);
   }
 #pragma omp parallel for schedule(static) reduction(| : moved) reduction(max : v2_max) if (n >= kParallelParticles)
@@ -631,7 +631,7 @@ bool Engine::kick(double half_dt, double dt) {
       if (listed) moved |= list_.moved_beyond_half_skin(&p_.x[3 * i], i) ? 1 : 0;
     }
   }
-  if constexpr (Drift) max_step_ = dt * std::sqrt(v2_max);
+  if constexpr (Drift) near_drift_ += dt * std::sqrt(v2_max);  // the largest step of a sphere
   return Drift && (!listed || moved != 0);
 }
 
@@ -644,7 +644,6 @@ void Engine::wrap_positions() {
 void Engine::step(double dt) {
   // Velocity Verlet: half kick and drift, forces at the new positions, half kick.
   const bool stale = kick<true>(0.5 * dt, dt);  // a sphere left half the skin, or some were added
-  near_drift_ += max_step_;
   if (s_.periodic.any()) wrap_positions();
   if (stale) rebuild();
   time_ += dt;
