@@ -691,6 +691,11 @@ std::vector<double> pour(bool near_lists, bool periodic, int threads, long* near
   if (list_builds) *list_builds = eng.neighbor_builds();
   if (near_share) *near_share = near_pairs / listed_pairs;
   EXPECT_GT(eng.stats().contacts, 1500);  // a bed has formed
+  // the per-sphere counts (from the list's flags and the walls' masks) hold each sphere
+  // contact twice and each wall contact once
+  double counted = 0;
+  for (double c : eng.contact_counts()) counted += c;
+  EXPECT_EQ(counted, 2.0 * static_cast<double>(eng.stats().contacts) + static_cast<double>(eng.stats().wall_contacts));
   std::printf("%s, %d threads: %ld contacts at the end, %ld near lists, %ld list builds\n", periodic ? "periodic" : "box",
               threads, eng.stats().contacts, eng.near_list_builds(), eng.neighbor_builds());
   return eng.serialize();
