@@ -636,6 +636,102 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
 }
 }  // namespace
 
+namespace {
+// The same for sphere-wall contacts: random walls (normal, surface velocity) against
+// spheres in every state, through the wall batch and through hertz_mindlin() with the
+// wall's geometry (R* = R, m* = m, I* = I, the surface velocity as the partner's). With
+// several types every other contact has the second set of constants.
+template <RollingModel Model, bool OneType>
+void compare_wall_batch_with_scalar(std::uint64_t seed, int count) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  PairConstants constants[2];
+  for (int t = 0; t < 2; ++t) {
+    PairConstants& c = constants[t];
+    c.e_eff = t ? 5e10 : 4e6, c.g_eff = t ? 2e10 : 1.7e6, c.gamma = t ? 0.3 : 0.68;
+    c.friction = t ? 0.25 : 0.4, c.rolling = t ? 0.1 : 0.05;
+    c.rolling_model = Model;
+    c.rolling_damping = t ? 0.0 : 0.3;
+    c = c.with_derived();
+  }
+  constexpr int n = WallBatch::kSize;
+  std::vector<double> v(3 * n), w(3 * n), records(motion::kStride * n);
+  WallBatch b;
+  std::vector<ContactGeometry> geometry;
+  std::vector<std::array<double, 6>> history;
+  const double dt = 2e-6;
+  int sliding = 0;
+  for (int q = 0; q < n; ++q) {
+    const auto s = static_cast<std::size_t>(q);
+    const double r = kR * (0.8 + 0.4 * pos(rng));
+    Vec3 nrm(u(rng), u(rng), u(rng));
+    nrm.normalize();
+    const double mass = 2500 * 4.19 * r * r * r, inertia = 0.4 * mass * r * r;
+    const double sv = q % 2 ? 0.02 : 1e-5, sw = q % 2 ? 100.0 : 0.01;
+    const Vec3 vs = sv * Vec3(u(rng), u(rng), u(rng)), ws = sw * Vec3(u(rng), u(rng), u(rng));
+    const Vec3 dv = 0.5 * sv * Vec3(u(rng), u(rng), u(rng)), dw = 0.01 * sw * Vec3(u(rng), u(rng), u(rng));
+    const Vec3 uw = q % 3 ? Vec3(Vec3::Zero()) : Vec3(sv * Vec3(u(rng), u(rng), u(rng)));  // a moving wall
+    for (int e = 0; e < 3; ++e) v[3 * s + static_cast<std::size_t>(e)] = vs[e], w[3 * s + static_cast<std::size_t>(e)] = ws[e];
+    double* m = &records[motion::kStride * s];
+    for (int e = 0; e < 3; ++e) m[motion::kRecordDvEnd + static_cast<std::size_t>(e)] = dv[e], m[motion::kRecordDwEnd + static_cast<std::size_t>(e)] = dw[e];
+    m[motion::kRecordMass] = mass, m[motion::kRecordInertia] = inertia;
+    const double scale = (q % 4) * (q % 2 ? 2e-6 : 1e-8);
+    std::array<double, 6> h{scale * u(rng), scale * u(rng), scale * u(rng), 1e-7 * u(rng), 1e-7 * u(rng), 1e-7 * u(rng)};
+    const double overlap = 0.01 * r * pos(rng);
+    b.nx[q] = nrm[0], b.ny[q] = nrm[1], b.nz[q] = nrm[2], b.overlap[q] = overlap, b.radius[q] = r;
+    b.ux[q] = uw[0], b.uy[q] = uw[1], b.uz[q] = uw[2], b.slot[q] = s, b.type[q] = OneType ? 0 : static_cast<std::size_t>(q % 3 == 1);
+    b.hx[q] = h[0], b.hy[q] = h[1], b.hz[q] = h[2], b.mrx[q] = h[3], b.mry[q] = h[4], b.mrz[q] = h[5];
+    ContactGeometry g;
+    g.n = nrm, g.overlap = overlap, g.r_eff = r, g.m_eff = mass, g.i_eff = inertia;
+    g.v_rel = vs + ws.cross(-r * nrm) - uw;
+    g.v_end = vs + dv + (ws + dw).cross(-r * nrm) - uw;
+    g.w_rel = ws;
+    geometry.push_back(g);
+    history.push_back(h);
+  }
+  b.count = count;
+  SphereState state;
+  state.v = v.data(), state.w = w.data(), state.motion = records.data();
+  hertz_mindlin_wall_batch<Model, OneType>(b, state, constants, dt, 1.0 / dt);
+  for (int q = 0; q < count; ++q) {
+    const PairConstants& c = constants[b.type[q]];
+    std::array<double, 6> h = history[static_cast<std::size_t>(q)];
+    const Vec3 xi_before(h[0], h[1], h[2]), m_before(h[3], h[4], h[5]);
+    const ContactGeometry& g = geometry[static_cast<std::size_t>(q)];
+    const ContactResult s = hertz_mindlin(c, g, h.data(), dt, 1.0 / dt);
+    const Vec3 ft = s.force - s.force.dot(g.n) * g.n;
+    const double fn = s.force.dot(g.n);
+    sliding += fn > 0.0 && std::abs(ft.norm() - c.friction * fn) < 1e-9 * s.force.norm();
+    const double spring = 4.0 / 3.0 * c.e_eff * std::sqrt(g.r_eff) * std::pow(g.overlap, 1.5);
+    const Vec3 f(b.fx[q], b.fy[q], b.fz[q]), t(b.tx[q], b.ty[q], b.tz[q]), roll(b.rollx[q], b.rolly[q], b.rollz[q]);
+    const Vec3 ts = s.torque_rolling - g.r_eff * s.n_cross_ft;
+    EXPECT_LE((f - s.force).norm(), 1e-12 * (s.force.norm() + spring)) << "contact " << q;
+    EXPECT_LE((t - ts).norm(), 1e-11 * (ts.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
+    EXPECT_LE((roll - s.torque_rolling).norm(), 1e-11 * (s.torque_rolling.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
+    const Vec3 xi(b.hx[q], b.hy[q], b.hz[q]), xs(h[0], h[1], h[2]);
+    EXPECT_LE((xi - xs).norm(), 1e-12 * (xs.norm() + xi_before.norm()) + 1e-30) << "contact " << q;
+    if (Model == RollingModel::epsd) {
+      const Vec3 mi(b.mrx[q], b.mry[q], b.mrz[q]), ms(h[3], h[4], h[5]);
+      EXPECT_LE((mi - ms).norm(), 1e-12 * (ms.norm() + m_before.norm()) + 1e-30) << "contact " << q;
+    }
+  }
+  EXPECT_GT(sliding, 4) << "some contacts must slide (the Coulomb branch)";
+  EXPECT_LT(sliding, count - 4) << "and some must stick";
+}
+}  // namespace
+
+TEST(DemContact, TheBatchedWallKernelAgreesWithTheScalarOne) {
+  for (int count : {WallBatch::kSize, WallBatch::kSize - 5})
+    for (std::uint64_t seed : {4, 5, 6}) {
+      compare_wall_batch_with_scalar<RollingModel::none, true>(seed, count);
+      compare_wall_batch_with_scalar<RollingModel::cdt, true>(seed, count);
+      compare_wall_batch_with_scalar<RollingModel::epsd, true>(seed, count);
+      compare_wall_batch_with_scalar<RollingModel::none, false>(seed, count);
+      compare_wall_batch_with_scalar<RollingModel::cdt, false>(seed, count);
+      compare_wall_batch_with_scalar<RollingModel::epsd, false>(seed, count);
+    }
+}
+
 TEST(DemContact, TheBatchedKernelAgreesWithTheScalarOne) {
   // a full batch, and one whose last vector is partly padding
   for (int count : {PairBatch::kSize, PairBatch::kSize - 3})

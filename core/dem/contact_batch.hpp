@@ -99,6 +99,106 @@ struct PairBatch {
   transpose(r1, motion::kRecord + 4, 4);
 }
 
+/// One contact's geometry and relative motion, as the contact law takes them: a lane of
+/// a batch (sphere-sphere or sphere-wall), the same quantities as ContactGeometry's.
+struct LawInput {
+  double nx, ny, nz;                 ///< unit normal, from the partner to i
+  double overlap, r_eff, m_eff, i_eff;
+  double vx, vy, vz;                 ///< i's contact point relative to the partner's (half step)
+  double ex, ey, ez;                 ///< the same at the step's end, predicted (theory D-6a)
+  double wx, wy, wz;                 ///< i's angular velocity relative to the partner's
+  double hx, hy, hz;                 ///< the tangential spring as stored
+  double hn, keep;                   ///< its normal part, and the factor that keeps its length once turned
+  double mx, my, mz;                 ///< the rolling spring as stored (EPSD)
+};
+/// The force on i, the springs, n x F_t (i takes -R_i of it, a sphere partner -R_j) and
+/// the rolling torque on i (a sphere partner takes its negative).
+struct LawResult {
+  double fx, fy, fz, hx, hy, hz, mrx, mry, mrz, cx, cy, cz, tx, ty, tz;
+};
+
+/// The contact law of hertz_mindlin(), without branches, for one lane of a vectorised
+/// loop (inlined there): from the normal force on. Stage B's divisions share one
+/// reciprocal (the friction cap, the spring's hold and the rolling cap).
+template <RollingModel Model>
+[[gnu::always_inline]] inline LawResult contact_law(const PairConstants& c, const LawInput& in, double dt, double inv_dt) {
+  constexpr bool kRolling = Model != RollingModel::none;
+  const double nx = in.nx, ny = in.ny, nz = in.nz, overlap = in.overlap;
+  const double r_eff = in.r_eff, m_eff = in.m_eff, i_eff = in.i_eff;
+  const double vx = in.vx, vy = in.vy, vz = in.vz, ex = in.ex, ey = in.ey, ez = in.ez;
+  const double wx = in.wx, wy = in.wy, wz = in.wz, hn = in.hn, keep = in.keep;
+  double hx = in.hx, hy = in.hy, hz = in.hz, mx = in.mx, my = in.my, mz = in.mz;
+  LawResult out{};
+  // normal: Hertz spring and the restitution's dashpot, no tension
+  const double sqrt_rd = std::sqrt(r_eff * overlap);
+  const double fn_el = 4.0 / 3.0 * c.e_eff * sqrt_rd * overlap;
+  const double sn = 2.0 * c.e_eff * sqrt_rd;
+  const double vn = vx * nx + vy * ny + vz * nz, vn_end = ex * nx + ey * ny + ez * nz;
+  const double cn = c.gamma * std::sqrt(sn * m_eff);
+  const double fn = std::max(0.0, fn_el - cn * vn_end);
+
+  // tangential spring: in the tangent plane, its length kept, plus this step's slip
+  hx -= hn * nx, hy -= hn * ny, hz -= hn * nz;
+  const double vtx = vx - vn * nx, vty = vy - vn * ny, vtz = vz - vn * nz;
+  const double etx = ex - vn_end * nx, ety = ey - vn_end * ny, etz = ez - vn_end * nz;
+  hx = hx * keep + vtx * dt, hy = hy * keep + vty * dt, hz = hz * keep + vtz * dt;
+  const double st = 8.0 * c.g_eff * sqrt_rd;
+  const double ct = c.tangential_dashpot_ratio * cn;
+  double ftx = -st * hx - ct * etx, fty = -st * hy - ct * ety, ftz = -st * hz - ct * etz;
+  const double ft_max = c.friction * fn;
+  const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
+  const bool slide = ft2 > ft_max * ft_max;
+
+  // rolling: the relative rotation in the tangent plane and the torque's limit
+  const double wn = wx * nx + wy * ny + wz * nz;
+  const double wrx = wx - wn * nx, wry = wy - wn * ny, wrz = wz - wn * nz;
+  const double m_max = c.rolling * r_eff * fn_el;
+  // EPSD: the spring on the relative rotation, before its cap
+  double kr = 0.0;
+  if constexpr (Model == RollingModel::epsd) {
+    const double mn = mx * nx + my * ny + mz * nz;
+    kr = 2.25 * sn * c.rolling * c.rolling * r_eff * r_eff;
+    mx -= mn * nx, my -= mn * ny, mz -= mn * nz;
+    mx -= kr * dt * wrx, my -= kr * dt * wry, mz -= kr * dt * wrz;
+  }
+  // stage B: |F_t| (sliding), S_t (the held spring), |w_r| (CDT) or |M_r| (EPSD)
+  const double roll2 = Model == RollingModel::cdt ? wrx * wrx + wry * wry + wrz * wrz : mx * mx + my * my + mz * mz;
+  const double ft_abs = slide ? std::sqrt(ft2) : 1.0;
+  const double st_g = st > 0.0 ? st : 1.0;
+  const double roll_abs = kRolling && roll2 > 0.0 ? std::sqrt(roll2) : 1.0;
+  const double inv_b = 1.0 / (ft_abs * st_g * roll_abs);
+  const double scale = slide ? ft_max * (st_g * roll_abs) * inv_b : 1.0;
+  ftx *= scale, fty *= scale, ftz *= scale;
+  // sliding: the spring holds what friction allows
+  const bool hold = slide & (st > 0.0);
+  const double inv_st = (ft_abs * roll_abs) * inv_b;
+  out.hx = hold ? -(ftx + ct * etx) * inv_st : hx;
+  out.hy = hold ? -(fty + ct * ety) * inv_st : hy;
+  out.hz = hold ? -(ftz + ct * etz) * inv_st : hz;
+  out.fx = fn * nx + ftx, out.fy = fn * ny + fty, out.fz = fn * nz + ftz;
+  // n x F_t: i takes -R_i of it, j -R_j (theory 5.3)
+  out.cx = ny * ftz - nz * fty, out.cy = nz * ftx - nx * ftz, out.cz = nx * fty - ny * ftx;
+
+  // rolling resistance about axes in the tangent plane
+  out.tx = 0.0, out.ty = 0.0, out.tz = 0.0;
+  if constexpr (Model == RollingModel::cdt) {
+    // constant magnitude, opposing rolling; never more than stops it in one step
+    const double stop = i_eff * inv_dt;
+    const double k = stop * stop * roll2 <= m_max * m_max ? stop : m_max * (ft_abs * st_g) * inv_b;
+    out.tx = -k * wrx, out.ty = -k * wry, out.tz = -k * wrz;
+  } else if constexpr (Model == RollingModel::epsd) {
+    // capped at the limit, optional dashpot below it
+    const bool at_limit = roll2 > m_max * m_max;
+    const double cap = at_limit ? m_max * (ft_abs * st_g) * inv_b : 1.0;
+    mx *= cap, my *= cap, mz *= cap;
+    out.mrx = mx, out.mry = my, out.mrz = mz;
+    const bool damped = !at_limit & (c.rolling_damping > 0.0);
+    const double damp = damped ? c.rolling_damping * 2.0 * std::sqrt(i_eff * kr) : 0.0;
+    out.tx = mx - damp * wrx, out.ty = my - damp * wry, out.tz = mz - damp * wrz;
+  }
+  return out;
+}
+
 /// Evaluate every contact of the batch (overlap > 0 for each: the caller filtered them);
 /// returns the largest overlap over the smaller diameter of the pair (0 for none).
 /// The lanes from count to the next multiple of kLanes are overwritten (padding).
@@ -148,7 +248,7 @@ template <RollingModel Model, bool OneType>
     const double sr = ri + rj, sm = mi + mj, si = kRolling ? ii + ij : 1.0;
     // tangential spring, to be turned into the current tangent plane with its length
     // kept: |h - (h.n) n|^2 d^2 = |h|^2 d^2 - (h.r)^2, known before n is
-    double hx = s.history[e], hy = s.history[e + 1], hz = s.history[e + 2];
+    const double hx = s.history[e], hy = s.history[e + 1], hz = s.history[e + 2];
     const double hr = hx * p.rx[b] + hy * p.ry[b] + hz * p.rz[b];
     const double len2 = hx * hx + hy * hy + hz * hz;
     const double proj2_d2 = len2 * d2 - hr * hr;
@@ -184,80 +284,99 @@ template <RollingModel Model, bool OneType>
     const double ey = dey - ri * (eiz * nx - eix * nz) - rj * (ejz * nx - ejx * nz);
     const double ez = dez - ri * (eix * ny - eiy * nx) - rj * (ejx * ny - ejy * nx);
 
-    // normal: Hertz spring and the restitution's dashpot, no tension
-    const double sqrt_rd = std::sqrt(r_eff * overlap);
-    const double fn_el = 4.0 / 3.0 * c.e_eff * sqrt_rd * overlap;
-    const double sn = 2.0 * c.e_eff * sqrt_rd;
-    const double vn = vx * nx + vy * ny + vz * nz, vn_end = ex * nx + ey * ny + ez * nz;
-    const double cn = c.gamma * std::sqrt(sn * m_eff);
-    const double fn = std::max(0.0, fn_el - cn * vn_end);
-
-    // tangential spring: in the tangent plane, its length kept, plus this step's slip
     const double hn = hr * inv_d;
-    hx -= hn * nx, hy -= hn * ny, hz -= hn * nz;
-    const double vtx = vx - vn * nx, vty = vy - vn * ny, vtz = vz - vn * nz;
-    const double etx = ex - vn_end * nx, ety = ey - vn_end * ny, etz = ez - vn_end * nz;
-    hx = hx * keep + vtx * dt, hy = hy * keep + vty * dt, hz = hz * keep + vtz * dt;
-    const double st = 8.0 * c.g_eff * sqrt_rd;
-    const double ct = c.tangential_dashpot_ratio * cn;
-    double ftx = -st * hx - ct * etx, fty = -st * hy - ct * ety, ftz = -st * hz - ct * etz;
-    const double ft_max = c.friction * fn;
-    const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
-    const bool slide = ft2 > ft_max * ft_max;
-
-    // rolling: the relative rotation in the tangent plane and the torque's limit
-    const double wx = wix - wjx, wy = wiy - wjy, wz = wiz - wjz;
-    const double wn = wx * nx + wy * ny + wz * nz;
-    const double wrx = wx - wn * nx, wry = wy - wn * ny, wrz = wz - wn * nz;
-    const double m_max = c.rolling * r_eff * fn_el;
-    // EPSD: the spring on the relative rotation, before its cap
-    double mx = 0.0, my = 0.0, mz = 0.0, kr = 0.0;
-    if constexpr (Model == RollingModel::epsd) {
-      mx = s.history[e + 3], my = s.history[e + 4], mz = s.history[e + 5];
-      const double mn = mx * nx + my * ny + mz * nz;
-      kr = 2.25 * sn * c.rolling * c.rolling * r_eff * r_eff;
-      mx -= mn * nx, my -= mn * ny, mz -= mn * nz;
-      mx -= kr * dt * wrx, my -= kr * dt * wry, mz -= kr * dt * wrz;
-    }
-    // stage B: |F_t| (sliding), S_t (the held spring), |w_r| (CDT) or |M_r| (EPSD)
-    const double roll2 = Model == RollingModel::cdt ? wrx * wrx + wry * wry + wrz * wrz : mx * mx + my * my + mz * mz;
-    const double ft_abs = slide ? std::sqrt(ft2) : 1.0;
-    const double st_g = st > 0.0 ? st : 1.0;
-    const double roll_abs = kRolling && roll2 > 0.0 ? std::sqrt(roll2) : 1.0;
-    const double inv_b = 1.0 / (ft_abs * st_g * roll_abs);
-    const double scale = slide ? ft_max * (st_g * roll_abs) * inv_b : 1.0;
-    ftx *= scale, fty *= scale, ftz *= scale;
-    // sliding: the spring holds what friction allows
-    const bool hold = slide & (st > 0.0);
-    const double inv_st = (ft_abs * roll_abs) * inv_b;
-    p.hx[b] = hold ? -(ftx + ct * etx) * inv_st : hx;
-    p.hy[b] = hold ? -(fty + ct * ety) * inv_st : hy;
-    p.hz[b] = hold ? -(ftz + ct * etz) * inv_st : hz;
-    p.fx[b] = fn * nx + ftx, p.fy[b] = fn * ny + fty, p.fz[b] = fn * nz + ftz;
-    // n x F_t: i takes -R_i of it, j -R_j (theory 5.3)
-    const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
-
-    // rolling resistance about axes in the tangent plane
-    double tx = 0.0, ty = 0.0, tz = 0.0;
-    if constexpr (Model == RollingModel::cdt) {
-      // constant magnitude, opposing rolling; never more than stops it in one step
-      const double stop = i_eff * inv_dt;
-      const double k = stop * stop * roll2 <= m_max * m_max ? stop : m_max * (ft_abs * st_g) * inv_b;
-      tx = -k * wrx, ty = -k * wry, tz = -k * wrz;
-    } else if constexpr (Model == RollingModel::epsd) {
-      // capped at the limit, optional dashpot below it
-      const bool at_limit = roll2 > m_max * m_max;
-      const double cap = at_limit ? m_max * (ft_abs * st_g) * inv_b : 1.0;
-      mx *= cap, my *= cap, mz *= cap;
-      p.mrx[b] = mx, p.mry[b] = my, p.mrz[b] = mz;
-      const bool damped = !at_limit & (c.rolling_damping > 0.0);
-      const double damp = damped ? c.rolling_damping * 2.0 * std::sqrt(i_eff * kr) : 0.0;
-      tx = mx - damp * wrx, ty = my - damp * wry, tz = mz - damp * wrz;
-    }
-    p.tix[b] = tx - ri * cx, p.tiy[b] = ty - ri * cy, p.tiz[b] = tz - ri * cz;
-    p.tjx[b] = -(rj * cx + tx), p.tjy[b] = -(rj * cy + ty), p.tjz[b] = -(rj * cz + tz);
+    constexpr bool epsd = Model == RollingModel::epsd;
+    const LawInput in{nx, ny, nz, overlap, r_eff, m_eff, i_eff, vx, vy, vz, ex, ey, ez,
+                      wix - wjx, wiy - wjy, wiz - wjz, hx, hy, hz, hn, keep,
+                      epsd ? s.history[e + 3] : 0.0, epsd ? s.history[e + 4] : 0.0, epsd ? s.history[e + 5] : 0.0};
+    const LawResult out = contact_law<Model>(c, in, dt, inv_dt);
+    p.hx[b] = out.hx, p.hy[b] = out.hy, p.hz[b] = out.hz;
+    if constexpr (epsd) p.mrx[b] = out.mrx, p.mry[b] = out.mry, p.mrz[b] = out.mrz;
+    p.fx[b] = out.fx, p.fy[b] = out.fy, p.fz[b] = out.fz;
+    p.tix[b] = out.tx - ri * out.cx, p.tiy[b] = out.ty - ri * out.cy, p.tiz[b] = out.tz - ri * out.cz;
+    p.tjx[b] = -(rj * out.cx + out.tx), p.tjy[b] = -(rj * out.cy + out.ty), p.tjz[b] = -(rj * out.cz + out.tz);
   }
   return overlap_ratio;
+}
+
+/// Sphere-wall contacts in batches: the force loop finds each contact's geometry
+/// (wall_contact(), scalar: one wall kind or another) and collects it here with the
+/// sphere's slot and its springs; the kernel transposes the spheres' motion records and
+/// evaluates the contact law for all in one vectorised loop, a wall being a partner of
+/// infinite radius and mass at rest in rotation that moves with its surface velocity
+/// (R* = R_i, m* = m_i, I* = I_i); the force loop adds the forces to the spheres and
+/// their reactions to the walls' loads, and writes the springs back.
+struct WallBatch {
+  static constexpr int kSize = PairBatch::kSize;
+  static constexpr int kLanes = PairBatch::kLanes;
+  int count = 0;
+  // inputs, written by the force loop
+  alignas(64) double nx[kSize], ny[kSize], nz[kSize];  ///< unit normal, from the wall to the sphere
+  alignas(64) double overlap[kSize], radius[kSize];
+  alignas(64) double ux[kSize], uy[kSize], uz[kSize];  ///< the wall's surface velocity at the contact
+  alignas(64) std::size_t slot[kSize];
+  alignas(64) std::size_t type[kSize];  ///< the sphere's type: its constants with the walls
+  // the springs: read, and overwritten with their new values
+  alignas(64) double hx[kSize], hy[kSize], hz[kSize], mrx[kSize], mry[kSize], mrz[kSize];
+  alignas(64) double motion[motion::kValues][kSize];  ///< the sphere's, transposed
+  // outputs: the force on the sphere, its torque, and of that the rolling torque (the
+  // wall's load takes its negative)
+  alignas(64) double fx[kSize], fy[kSize], fz[kSize], tx[kSize], ty[kSize], tz[kSize];
+  alignas(64) double rollx[kSize], rolly[kSize], rollz[kSize];
+  // for the caller alone: the wall, where the springs go back, and the contact point
+  // from the wall's point (the moment of the wall's load)
+  int wall[kSize];
+  double* springs[kSize];
+  double armx[kSize], army[kSize], armz[kSize];
+};
+
+/// Evaluate every contact of the wall batch (overlap > 0 for each). constants: per
+/// sphere type, with the walls; OneType: constants[0] for all, held in registers.
+template <RollingModel Model, bool OneType>
+[[gnu::always_inline]] inline void hertz_mindlin_wall_batch(WallBatch& p, const SphereState& s, const PairConstants* constants,
+                                                            double dt, double inv_dt) {
+  if (p.count == 0) return;
+  // padded with copies of the first contact to whole vectors (as the pairs' batch)
+  const int count = (p.count + WallBatch::kLanes - 1) / WallBatch::kLanes * WallBatch::kLanes;
+  for (int b = p.count; b < count; ++b) {
+    p.nx[b] = p.nx[0], p.ny[b] = p.ny[0], p.nz[b] = p.nz[0], p.overlap[b] = p.overlap[0], p.radius[b] = p.radius[0];
+    p.ux[b] = p.ux[0], p.uy[b] = p.uy[0], p.uz[b] = p.uz[0], p.slot[b] = p.slot[0], p.type[b] = p.type[0];
+    p.hx[b] = p.hx[0], p.hy[b] = p.hy[0], p.hz[b] = p.hz[0], p.mrx[b] = p.mrx[0], p.mry[b] = p.mry[0], p.mrz[b] = p.mrz[0];
+  }
+  for (int b = 0; b < count; b += 4) transpose_motion(s, p.slot, b, p.motion);
+  const PairConstants first = constants[0];
+#pragma omp simd
+  for (int b = 0; b < count; ++b) {
+    const PairConstants& c = OneType ? first : constants[p.type[b]];
+    using namespace motion;
+    const auto& a = p.motion;  // [value][lane]
+    const double nx = p.nx[b], ny = p.ny[b], nz = p.nz[b], ri = p.radius[b];
+    const double hx = p.hx[b], hy = p.hy[b], hz = p.hz[b];
+    // the tangential spring turned into the tangent plane, its length kept (springs
+    // shorter than 1e-80 m are not turned, as between spheres)
+    const double hn = hx * nx + hy * ny + hz * nz;
+    const double len2 = hx * hx + hy * hy + hz * hz, proj2 = len2 - hn * hn;
+    const bool turn = (hn != 0.0) & (proj2 > 1e-160);
+    const double keep = turn ? std::sqrt(len2 / (turn ? proj2 : 1.0)) : 1.0;
+    const double wx = a[kW][b], wy = a[kW + 1][b], wz = a[kW + 2][b];
+    const double eix = wx + a[kDwEnd][b], eiy = wy + a[kDwEnd + 1][b], eiz = wz + a[kDwEnd + 2][b];
+    // contact-point velocity relative to the wall's surface: v + w x (-R_i n) - u
+    const double vx = a[kV][b] - ri * (wy * nz - wz * ny) - p.ux[b];
+    const double vy = a[kV + 1][b] - ri * (wz * nx - wx * nz) - p.uy[b];
+    const double vz = a[kV + 2][b] - ri * (wx * ny - wy * nx) - p.uz[b];
+    const double ex = a[kV][b] + a[kDvEnd][b] - ri * (eiy * nz - eiz * ny) - p.ux[b];
+    const double ey = a[kV + 1][b] + a[kDvEnd + 1][b] - ri * (eiz * nx - eix * nz) - p.uy[b];
+    const double ez = a[kV + 2][b] + a[kDvEnd + 2][b] - ri * (eix * ny - eiy * nx) - p.uz[b];
+    const double i_eff = Model != RollingModel::none ? a[kInertia][b] : 1.0;
+    const LawInput in{nx, ny, nz, p.overlap[b], ri, a[kMass][b], i_eff, vx, vy, vz, ex, ey, ez, wx, wy, wz,
+                      hx, hy, hz, hn, keep, p.mrx[b], p.mry[b], p.mrz[b]};
+    const LawResult out = contact_law<Model>(c, in, dt, inv_dt);
+    p.hx[b] = out.hx, p.hy[b] = out.hy, p.hz[b] = out.hz;
+    if constexpr (Model == RollingModel::epsd) p.mrx[b] = out.mrx, p.mry[b] = out.mry, p.mrz[b] = out.mrz;
+    p.fx[b] = out.fx, p.fy[b] = out.fy, p.fz[b] = out.fz;
+    p.tx[b] = out.tx - ri * out.cx, p.ty[b] = out.ty - ri * out.cy, p.tz[b] = out.tz - ri * out.cz;
+    p.rollx[b] = out.tx, p.rolly[b] = out.ty, p.rollz[b] = out.tz;
+  }
 }
 
 }  // namespace demvof::dem

@@ -49,6 +49,25 @@ double evaluate_batch_of(PairBatch& batch, const SphereState& s, double dt, doub
 double evaluate_batch(PairBatch& batch, const SphereState& s, double dt, double inv_dt, RollingModel model, bool one_type) {
   return one_type ? evaluate_batch_of<true>(batch, s, dt, inv_dt, model) : evaluate_batch_of<false>(batch, s, dt, inv_dt, model);
 }
+template <RollingModel Model, bool OneType>
+DEMVOF_VECTOR_CLONES void wall_batch_of(WallBatch& b, const SphereState& s, const PairConstants* c, double dt, double inv_dt) {
+  hertz_mindlin_wall_batch<Model, OneType>(b, s, c, dt, inv_dt);
+}
+template <bool OneType>
+void evaluate_wall_batch_of(WallBatch& b, const SphereState& s, const PairConstants* c, double dt, double inv_dt,
+                            RollingModel model) {
+  switch (model) {
+    case RollingModel::none: return wall_batch_of<RollingModel::none, OneType>(b, s, c, dt, inv_dt);
+    case RollingModel::cdt: return wall_batch_of<RollingModel::cdt, OneType>(b, s, c, dt, inv_dt);
+    case RollingModel::epsd: return wall_batch_of<RollingModel::epsd, OneType>(b, s, c, dt, inv_dt);
+  }
+}
+/// The wall batch's contacts; c: per sphere type, the constants with the walls.
+void evaluate_wall_batch(WallBatch& b, const SphereState& s, const PairConstants* c, double dt, double inv_dt,
+                         RollingModel model, bool one_type) {
+  if (one_type) evaluate_wall_batch_of<true>(b, s, c, dt, inv_dt, model);
+  else evaluate_wall_batch_of<false>(b, s, c, dt, inv_dt, model);
+}
 }  // namespace
 
 [[gnu::always_inline]] inline void Engine::store_motion(std::size_t i, const double* dv_end, const double* dw_end) {
@@ -198,8 +217,16 @@ void Engine::find_wall_candidates() {
   const std::size_t n = p_.size(), nw = walls_.size();
   const std::vector<double>& xb = list_.positions_at_build();
   wall_candidates_.assign(n, 0);
+  // the force loop's walls visit only the spheres with a candidate or a contact
+  const auto list_rows = [&] {
+    wall_rows_.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      if (wall_candidates_[i] != 0 || (i < wall_mask_.size() && wall_mask_[i] != 0))
+        wall_rows_.push_back(static_cast<std::uint32_t>(i));
+  };
   if (xb.size() != 3 * n) {  // not built for these particles: every wall, every sphere
     wall_candidates_.assign(n, static_cast<std::uint16_t>((1u << nw) - 1u));
+    list_rows();
     return;
   }
   std::uint32_t always = 0;
@@ -236,6 +263,7 @@ void Engine::find_wall_candidates() {
     }
     wall_candidates_[i] = static_cast<std::uint16_t>(bits);
   }
+  list_rows();
 }
 
 void Engine::set_time(double t) {
@@ -334,6 +362,28 @@ void Engine::compute_forces(double dt) {
       contacts += batch.count;
       batch.count = 0;
     };
+    // the wall batch: its contacts evaluated, their forces added to the spheres (all in
+    // this chunk) and their reactions, with the moment about the wall's point, to the
+    // walls' loads (a turning wall's load is the particles' load on an impeller)
+    WallBatch walls;
+    const auto flush_walls = [&] {
+      if (walls.count == 0) return;
+      evaluate_wall_batch(walls, state, pw_.data(), dt, inv_dt, rolling_model, nt_types == 1);
+      for (int q = 0; q < walls.count; ++q) {
+        const std::size_t i = walls.slot[q];
+        const Vec3 f(walls.fx[q], walls.fy[q], walls.fz[q]);
+        force[3 * i] += f[0], force[3 * i + 1] += f[1], force[3 * i + 2] += f[2];
+        torque[3 * i] += walls.tx[q], torque[3 * i + 1] += walls.ty[q], torque[3 * i + 2] += walls.tz[q];
+        double* h = walls.springs[q];
+        h[0] = walls.hx[q], h[1] = walls.hy[q], h[2] = walls.hz[q];
+        if (epsd) h[3] = walls.mrx[q], h[4] = walls.mry[q], h[5] = walls.mrz[q];
+        WallLoad& load = loads[walls.wall[q]];
+        load.force -= f;
+        load.torque -= Vec3(walls.armx[q], walls.army[q], walls.armz[q]).cross(f) +
+                       Vec3(walls.rollx[q], walls.rolly[q], walls.rollz[q]);
+      }
+      walls.count = 0;
+    };
     // The rows run downwards, each starting its sphere's sums (gravity) before anything
     // adds to them: a pair's reaction goes to its higher slot (half list), whose row has
     // then already started, and a lower row's reaction comes after. So no pass of its own
@@ -344,11 +394,10 @@ void Engine::compute_forces(double dt) {
     // waited for memory. So the loop asks for the start of the list's arrays kListAhead
     // rows ahead (a line of indices, two of springs: a bed's row averages 4.7 entries,
     // 38 and 112 bytes, and the rows between are asked for in their turn; no loop, so
-    // that the short rows of a dilute phase pay little), and for the springs of the
-    // walls a sphere may touch (a sparse stream) kWallsAhead rows ahead. Fetching the
-    // partners' state too gained nothing. The helpers are inlined at once: as functions
-    // of their own GCC finds them free of side effects and drops their calls.
-    constexpr std::size_t kListAhead = 16, kWallsAhead = 8;
+    // that the short rows of a dilute phase pay little). Fetching the partners' state
+    // too gained nothing. The helpers are inlined at once: as functions of their own GCC
+    // finds them free of side effects and drops their calls.
+    constexpr std::size_t kListAhead = 16;
     // not where most rows are empty (a dilute phase), which only pays for the prefetches
     const bool fetch_ahead = rows.offsets[un] > un;
     // this chunk's near list: made in this pass from the whole rows, or read
@@ -378,45 +427,14 @@ void Engine::compute_forces(double dt) {
       __builtin_prefetch(rows.history + history_stride * b + 8, 1);
       __builtin_prefetch(rows.holds + b, 1);
     };
-    // the springs of the lowest wall the sphere may touch (most near a wall touch one),
-    // without a branch: a loop over the walls, a different count from sphere to sphere,
-    // was mispredicted, and took 4 % of a bed's time. A sphere near no wall fetches a
-    // line at hand (fetching the first wall's instead cost 2 %).
-    const double* wall_springs[kMaxWalls + 1];
-    for (std::size_t wl = 0; wl < nw; ++wl) wall_springs[wl] = wall_history_[wl].data();
-    double at_hand[kHistory];
-    wall_springs[kMaxWalls] = at_hand;
-    const std::uint16_t* const candidates = wall_candidates_.data();
-    const std::uint16_t* const masks = wall_mask_.data();
-    const auto prefetch_walls = [&](std::size_t row) __attribute__((always_inline)) {
-      const std::uint32_t bits = candidates[row] | masks[row];
-      const auto wl = static_cast<std::size_t>(__builtin_ctz(bits | (1u << kMaxWalls)));
-      const std::size_t has_wall = 0 - static_cast<std::size_t>(wl < kMaxWalls);  // all ones, or 0 (no branch)
-      __builtin_prefetch(wall_springs[wl] + (kHistory * row & has_wall), 1);
-    };
     for (std::size_t i = hi; i-- > lo;) {
       if (read_near) prefetch_near(near_end + kNearAhead);
       else if (fetch_ahead && i >= lo + kListAhead) prefetch_list(i - kListAhead);
-      if (i >= lo + kWallsAhead) prefetch_walls(i - kWallsAhead);
       // (the mass from the motion record, whose line the kernel reads anyway)
       const double gravity_mass = state.motion[motion::kStride * i + motion::kRecordMass];
       for (int q = 0; q < 3; ++q) force[3 * i + q] = gravity_mass * gravity[q], torque[3 * i + q] = 0.0;
       const Vec3 xi = load(p_.x, i);
       const double ri = radius[i];
-      // i's motion, read at its first contact (most spheres of a dilute phase have none):
-      // v, w, and both at the step's end, predicted (half a step of the last accelerations)
-      Vec3 vi, wi, vi_end, wi_end;
-      double mi = 0.0, Ii = 0.0;
-      bool motion_read = false;
-      const auto read_motion = [&] {
-        if (motion_read) return;
-        const double* m = state.motion + motion::kStride * i;
-        vi = load(p_.v, i), wi = load(p_.w, i);
-        vi_end = vi + Vec3(m[motion::kRecordDvEnd], m[motion::kRecordDvEnd + 1], m[motion::kRecordDvEnd + 2]);
-        wi_end = wi + Vec3(m[motion::kRecordDwEnd], m[motion::kRecordDwEnd + 1], m[motion::kRecordDwEnd + 2]);
-        mi = m[motion::kRecordMass], Ii = m[motion::kRecordInertia];
-        motion_read = true;
-      };
       const auto ti = nt_types == 1 ? std::size_t{0} : static_cast<std::size_t>(type[i]);  // one type: not read
       const std::size_t pair_row = ti * nt_types;
       // The row in pieces that fit the batch (one piece but for a sphere with more than
@@ -471,54 +489,52 @@ void Engine::compute_forces(double dt) {
         });
         if (make_near) near.count[hi - 1 - i] = static_cast<std::uint32_t>(near_end - near_row);
       }
-      // the walls this sphere may touch (find_wall_candidates), and those it touched
+    }
+    flush();  // the last contacts of the chunk
+    // The walls, after the pairs and upwards (the springs, wall by wall, are then read
+    // in the order the hardware's prefetchers follow), for the spheres that may touch
+    // one (find_wall_candidates lists them): each contact's geometry here, its
+    // forces in the wall batch (flush_walls). Not in the rows above: the spheres' sums
+    // then take the walls' share at a point that depends on when the pairs' batch
+    // filled, which differs with and without the near lists.
+    const auto rows_lo = std::lower_bound(wall_rows_.begin(), wall_rows_.end(), lo);
+    const auto rows_hi = std::lower_bound(rows_lo, wall_rows_.end(), hi);
+    for (auto row = rows_lo; row != rows_hi; ++row) {
+      const std::size_t i = *row;
       std::uint32_t mask = wall_mask_[i];
       const std::uint32_t wall_bits = wall_candidates_[i] | mask;
       if (wall_bits == 0) continue;
-      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-      bool touched = false;
+      const Vec3 xi = load(p_.x, i);
+      const double ri = radius[i];
+      const auto ti = nt_types == 1 ? std::size_t{0} : static_cast<std::size_t>(type[i]);
+      if (walls.count + __builtin_popcount(wall_bits) > WallBatch::kSize) flush_walls();
       for (std::uint32_t unchecked = wall_bits; unchecked != 0; unchecked &= unchecked - 1) {
         const auto wl = static_cast<std::size_t>(__builtin_ctz(unchecked));  // the lowest wall left
         const std::uint32_t bit = 1u << wl;
         WallContact wc;
+        double* h = &wall_history_[wl][kHistory * i];
         if (!wall_contact(walls_[wl], xi, ri, wc) || wc.gap >= ri) {
           if (mask & bit) {  // contact lost since the last step: the springs relax
-            double* h = &wall_history_[wl][kHistory * i];
             std::fill(h, h + kHistory, 0.0);
             mask &= ~bit;
           }
           continue;
         }
         mask |= bit;
-        read_motion();
-        double* h = &wall_history_[wl][kHistory * i];
-        ContactGeometry g;
-        g.n = wc.normal;
-        g.overlap = ri - wc.gap;
-        g.r_eff = ri;
-        g.m_eff = mi;
-        g.i_eff = Ii;
-        const Vec3 arm_i = -ri * g.n;
-        g.v_rel = vi + wi.cross(arm_i) - wc.velocity;
-        g.w_rel = wi;
-        g.v_end = vi_end + wi_end.cross(arm_i) - wc.velocity;
-        const ContactResult c = hertz_mindlin(pw_[ti], g, h, dt, inv_dt);
-        f += c.force;
-        t += c.torque_rolling - ri * c.n_cross_ft;
-        // the reaction on the wall, and its moment about the wall's point (a turning
-        // wall's axis): the particles' load on an impeller
+        const int q = walls.count++;
+        walls.nx[q] = wc.normal[0], walls.ny[q] = wc.normal[1], walls.nz[q] = wc.normal[2];
+        walls.overlap[q] = ri - wc.gap, walls.radius[q] = ri;
+        walls.ux[q] = wc.velocity[0], walls.uy[q] = wc.velocity[1], walls.uz[q] = wc.velocity[2];
+        walls.slot[q] = i, walls.type[q] = ti, walls.wall[q] = static_cast<int>(wl), walls.springs[q] = h;
+        walls.hx[q] = h[0], walls.hy[q] = h[1], walls.hz[q] = h[2], walls.mrx[q] = h[3], walls.mry[q] = h[4], walls.mrz[q] = h[5];
         const Vec3 arm = xi - wc.gap * wc.normal - walls_[wl].point;
-        loads[wl].force -= c.force;
-        loads[wl].torque -= arm.cross(c.force) + c.torque_rolling;
-        touched = true;
+        walls.armx[q] = arm[0], walls.army[q] = arm[1], walls.armz[q] = arm[2];
         ++wall_contacts;
-        if (g.overlap > max_overlap * 2.0 * ri) max_overlap = g.overlap / (2.0 * ri);
+        if (ri - wc.gap > max_overlap * 2.0 * ri) max_overlap = (ri - wc.gap) / (2.0 * ri);
       }
       wall_mask_[i] = static_cast<std::uint16_t>(mask);
-      if (touched)  // the walls' share
-        for (int q = 0; q < 3; ++q) force[3 * i + q] += f[q], torque[3 * i + q] += t[q];
     }
-    flush();  // the last contacts of the chunk
+    flush_walls();
     if (make_near) near.size = near_end;
 #pragma omp barrier
     // spilled reactions onto this thread's chunk, from every thread in thread order

@@ -187,6 +187,8 @@ class Engine {
   // per particle: walls it may touch before the next rebuild (find_wall_candidates;
   // cleared when a wall is added)
   std::vector<std::uint16_t> wall_candidates_;
+  // the slots with a candidate wall or a wall contact, ascending (find_wall_candidates)
+  std::vector<std::uint32_t> wall_rows_;
   // prefix sums over the rows of the force loop's estimated work (estimate_row_work):
   // n + 1 values, or empty until the list is built
   std::vector<double> row_work_;
