@@ -536,9 +536,7 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
     c = c.with_derived();
   }
   constexpr int n = PairBatch::kSize;
-  const std::size_t stride = Model == RollingModel::epsd ? kHistory : kTangentialHistory;
   std::vector<double> v(6 * n), w(6 * n), dv_end(6 * n), dw_end(6 * n), mass(2 * n), inertia(2 * n);
-  std::vector<double> springs(stride * n);
   PairBatch b;
   std::vector<ContactGeometry> geometry;
   std::vector<std::array<double, 6>> history;
@@ -568,7 +566,7 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
     // tangential spring from none to beyond the Coulomb limit, not quite in the plane
     const double scale = (q % 4) * (q % 2 ? 2e-6 : 1e-8);
     std::array<double, 6> h{scale * u(rng), scale * u(rng), scale * u(rng), 1e-7 * u(rng), 1e-7 * u(rng), 1e-7 * u(rng)};
-    std::copy(h.begin(), h.begin() + static_cast<long>(stride), springs.begin() + static_cast<long>(stride * static_cast<std::size_t>(q)));
+    b.hx[q] = h[0], b.hy[q] = h[1], b.hz[q] = h[2], b.mrx[q] = h[3], b.mry[q] = h[4], b.mrz[q] = h[5];
     b.rx[q] = r[0], b.ry[q] = r[1], b.rz[q] = r[2], b.ri[q] = ri, b.rj[q] = rj;
     b.slot_i[q] = si, b.slot_j[q] = sj, b.entry[q] = static_cast<std::size_t>(q);
     b.pair[q] = OneType ? 0 : static_cast<std::size_t>(q % 3 == 1);
@@ -597,7 +595,6 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
   b.count = count;
   SphereState state;
   state.v = v.data(), state.w = w.data(), state.motion = records.data();
-  state.history = springs.data(), state.history_stride = stride;
   state.constants = constants;
   const double overlap_ratio = hertz_mindlin_batch<Model, OneType>(b, state, dt, 1.0 / dt);
   double largest = 0.0;

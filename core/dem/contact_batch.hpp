@@ -37,8 +37,6 @@ struct SphereState {
   const double* v = nullptr;        ///< per slot: 3 values (the particle arrays)
   const double* w = nullptr;
   const double* motion = nullptr;   ///< per slot: motion::kStride values (layout above)
-  const double* history = nullptr;  ///< per list entry: tangential spring, rolling spring (EPSD)
-  std::size_t history_stride = 0;   ///< values per entry (3, or 6 with EPSD)
   const PairConstants* constants = nullptr;  ///< per pair of types
 };
 
@@ -53,12 +51,14 @@ struct PairBatch {
   alignas(64) std::size_t slot_i[kSize], slot_j[kSize];
   alignas(64) std::size_t entry[kSize];  ///< the contact's neighbour-list entry (its springs)
   alignas(64) std::size_t pair[kSize];   ///< index of the pair's constants
+  // the springs: copied in by the force loop (hx .. hz, and mrx .. mrz with EPSD) and
+  // overwritten with their new values (written back by the force loop: a store through
+  // each contact's index would be a scatter, which keeps GCC from vectorising the loop,
+  // and the loads through it were gathers, emulated one value at a time)
   // the spheres' motion records, transposed: value c of lane b's i and j
   alignas(64) double motion_i[motion::kValues][kSize], motion_j[motion::kValues][kSize];
-  // outputs: the springs (written back by the caller: a store through each contact's
-  // index would be a scatter, which keeps GCC from vectorising the loop), the force on
-  // i (j takes its negative) and the torques on i and on j
   alignas(64) double hx[kSize], hy[kSize], hz[kSize], mrx[kSize], mry[kSize], mrz[kSize];
+  // outputs: the force on i (j takes its negative) and the torques on i and on j
   alignas(64) double fx[kSize], fy[kSize], fz[kSize];
   alignas(64) double tix[kSize], tiy[kSize], tiz[kSize], tjx[kSize], tjy[kSize], tjz[kSize];
 };
@@ -215,21 +215,19 @@ template <RollingModel Model, bool OneType>
   for (int b = p.count; b < count; ++b) {
     p.rx[b] = p.rx[0], p.ry[b] = p.ry[0], p.rz[b] = p.rz[0], p.ri[b] = p.ri[0], p.rj[b] = p.rj[0];
     p.slot_i[b] = p.slot_i[0], p.slot_j[b] = p.slot_j[0], p.entry[b] = p.entry[0], p.pair[b] = p.pair[0];
+    p.hx[b] = p.hx[0], p.hy[b] = p.hy[0], p.hz[b] = p.hz[0];
+    if constexpr (Model == RollingModel::epsd) p.mrx[b] = p.mrx[0], p.mry[b] = p.mry[0], p.mrz[b] = p.mrz[0];
   }
   static_assert(PairBatch::kLanes % 4 == 0 && motion::kStride == 8);
   for (int b = 0; b < count; b += 4) {
     transpose_motion(s, p.slot_i, b, p.motion_i);
     transpose_motion(s, p.slot_j, b, p.motion_j);
   }
-  const std::size_t hs = s.history_stride;
   const PairConstants first = s.constants[0];
   double overlap_ratio = 0.0;
 #pragma omp simd reduction(max : overlap_ratio)
   for (int b = 0; b < count; ++b) {
     const PairConstants& c = OneType ? first : s.constants[p.pair[b]];
-    // the springs indexed from the array itself (through a pointer to the entry, GCC
-    // does not take its second and third value for gathers and leaves the loop scalar)
-    const std::size_t e = hs * p.entry[b];
     constexpr bool kRolling = Model != RollingModel::none;
     // Square roots and divisions take the divider, several times the cost of a multiply
     // and not pipelined: the divisions of one stage share one reciprocal of their
@@ -248,7 +246,7 @@ template <RollingModel Model, bool OneType>
     const double sr = ri + rj, sm = mi + mj, si = kRolling ? ii + ij : 1.0;
     // tangential spring, to be turned into the current tangent plane with its length
     // kept: |h - (h.n) n|^2 d^2 = |h|^2 d^2 - (h.r)^2, known before n is
-    const double hx = s.history[e], hy = s.history[e + 1], hz = s.history[e + 2];
+    const double hx = p.hx[b], hy = p.hy[b], hz = p.hz[b];
     const double hr = hx * p.rx[b] + hy * p.ry[b] + hz * p.rz[b];
     const double len2 = hx * hx + hy * hy + hz * hz;
     const double proj2_d2 = len2 * d2 - hr * hr;
@@ -288,7 +286,7 @@ template <RollingModel Model, bool OneType>
     constexpr bool epsd = Model == RollingModel::epsd;
     const LawInput in{nx, ny, nz, overlap, r_eff, m_eff, i_eff, vx, vy, vz, ex, ey, ez,
                       wix - wjx, wiy - wjy, wiz - wjz, hx, hy, hz, hn, keep,
-                      epsd ? s.history[e + 3] : 0.0, epsd ? s.history[e + 4] : 0.0, epsd ? s.history[e + 5] : 0.0};
+                      epsd ? p.mrx[b] : 0.0, epsd ? p.mry[b] : 0.0, epsd ? p.mrz[b] : 0.0};
     const LawResult out = contact_law<Model>(c, in, dt, inv_dt);
     p.hx[b] = out.hx, p.hy[b] = out.hy, p.hz[b] = out.hz;
     if constexpr (epsd) p.mrx[b] = out.mrx, p.mry[b] = out.mry, p.mrz[b] = out.mrz;

@@ -337,7 +337,6 @@ void Engine::compute_forces(double dt) {
     // where the batch kernel reads the spheres, the springs and the pair constants
     SphereState state;
     state.v = p_.v.data(), state.w = p_.w.data(), state.motion = motion_.data();
-    state.history = rows.history, state.history_stride = history_stride;
     state.constants = pp_.data();
     // evaluate the gathered contacts and scatter their forces: onto i (this chunk's) and
     // the partner j, directly in this chunk, else through the spill list
@@ -457,6 +456,9 @@ void Engine::compute_forces(double dt) {
             const bool touching = d2 < rs * rs;
             batch.rx[q] = r[0], batch.ry[q] = r[1], batch.rz[q] = r[2], batch.ri[q] = ri, batch.rj[q] = rj;
             batch.slot_i[q] = i, batch.slot_j[q] = j, batch.entry[q] = k;
+            const double* h = rows.history + history_stride * k;
+            batch.hx[q] = h[0], batch.hy[q] = h[1], batch.hz[q] = h[2];
+            if (epsd) batch.mrx[q] = h[3], batch.mry[q] = h[4], batch.mrz[q] = h[5];
             batch.pair[q] = nt_types == 1 ? 0 : pair_row + static_cast<std::size_t>(type[j]);
             // a contact lost since the last step: its springs relax (below)
             const bool held = rows.holds[k] != 0;
