@@ -517,6 +517,32 @@ TEST(DemTypes, EachPairOfTypesHasItsOwnMaterialAndRestitution) {
 }
 
 namespace {
+// Two sets of contact constants for the batch tests: a soft one, and one with the second
+// set's E* and G* (another material), other friction and rolling, no rolling dashpot.
+std::array<PairConstants, 2> two_constant_sets(RollingModel model, double e_second, double g_second) {
+  std::array<PairConstants, 2> constants;
+  for (int t = 0; t < 2; ++t) {
+    PairConstants& c = constants[static_cast<std::size_t>(t)];
+    c.e_eff = t ? e_second : 4e6, c.g_eff = t ? g_second : 1.7e6, c.gamma = t ? 0.3 : 0.68;
+    c.friction = t ? 0.25 : 0.4, c.rolling = t ? 0.1 : 0.05;
+    c.rolling_model = model;
+    c.rolling_damping = t ? 0.0 : 0.3;
+    c = c.with_derived();
+  }
+  return constants;
+}
+// A batch's springs against hertz_mindlin()'s for contact q, to rounding of the springs
+// before and after (the rolling spring with EPSD).
+void expect_springs_agree(int q, bool epsd, const Vec3& xi, const Vec3& xs, const Vec3& xi_before, const Vec3& mi,
+                          const Vec3& ms, const Vec3& m_before) {
+  EXPECT_LE((xi - xs).norm(), 1e-12 * (xs.norm() + xi_before.norm()) + 1e-30) << "contact " << q;
+  if (epsd) {
+    EXPECT_LE((mi - ms).norm(), 1e-12 * (ms.norm() + m_before.norm()) + 1e-30) << "contact " << q;
+  }
+}
+}  // namespace
+
+namespace {
 // One batch of random sphere-sphere contacts, sticking and sliding, through the batched
 // kernel and through hertz_mindlin() one by one: the force, i's torque and the springs'
 // history must agree to rounding. Contact q joins spheres 2q and 2q + 1 and reads list
@@ -526,15 +552,7 @@ template <RollingModel Model, bool OneType>
 void compare_batch_with_scalar(std::uint64_t seed, int count) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
-  PairConstants constants[2];
-  for (int t = 0; t < 2; ++t) {
-    PairConstants& c = constants[t];
-    c.e_eff = t ? 9e6 : 4e6, c.g_eff = t ? 3.1e6 : 1.7e6, c.gamma = t ? 0.3 : 0.68;
-    c.friction = t ? 0.25 : 0.4, c.rolling = t ? 0.1 : 0.05;
-    c.rolling_model = Model;
-    c.rolling_damping = t ? 0.0 : 0.3;
-    c = c.with_derived();
-  }
+  const auto constants = two_constant_sets(Model, 9e6, 3.1e6);
   constexpr int n = PairBatch::kSize;
   std::vector<double> v(6 * n), w(6 * n), dv_end(6 * n), dw_end(6 * n), mass(2 * n), inertia(2 * n);
   PairBatch b;
@@ -595,7 +613,7 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
   b.count = count;
   SphereState state;
   state.v = v.data(), state.w = w.data(), state.motion = records.data();
-  state.constants = constants;
+  state.constants = constants.data();
   const double overlap_ratio = hertz_mindlin_batch<Model, OneType>(b, state, dt, 1.0 / dt);
   double largest = 0.0;
   for (int q = 0; q < count; ++q) {
@@ -618,12 +636,8 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
     EXPECT_LE((f - s.force).norm(), 1e-12 * (s.force.norm() + spring)) << "contact " << q;
     EXPECT_LE((ti - ts).norm(), 1e-11 * (ts.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
     EXPECT_LE((tj - ts_j).norm(), 1e-11 * (ts_j.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
-    const Vec3 xi(b.hx[q], b.hy[q], b.hz[q]), xs(h[0], h[1], h[2]);
-    EXPECT_LE((xi - xs).norm(), 1e-12 * (xs.norm() + xi_before.norm()) + 1e-30) << "contact " << q;
-    if (Model == RollingModel::epsd) {
-      const Vec3 mi(b.mrx[q], b.mry[q], b.mrz[q]), ms(h[3], h[4], h[5]);
-      EXPECT_LE((mi - ms).norm(), 1e-12 * (ms.norm() + m_before.norm()) + 1e-30) << "contact " << q;
-    }
+    expect_springs_agree(q, Model == RollingModel::epsd, Vec3(b.hx[q], b.hy[q], b.hz[q]), Vec3(h[0], h[1], h[2]), xi_before,
+                         Vec3(b.mrx[q], b.mry[q], b.mrz[q]), Vec3(h[3], h[4], h[5]), m_before);
   }
   EXPECT_GT(sliding, 4) << "some contacts must slide (the Coulomb branch)";
   EXPECT_LT(sliding, count - 4) << "and some must stick";
@@ -642,15 +656,7 @@ template <RollingModel Model, bool OneType>
 void compare_wall_batch_with_scalar(std::uint64_t seed, int count) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
-  PairConstants constants[2];
-  for (int t = 0; t < 2; ++t) {
-    PairConstants& c = constants[t];
-    c.e_eff = t ? 5e10 : 4e6, c.g_eff = t ? 2e10 : 1.7e6, c.gamma = t ? 0.3 : 0.68;
-    c.friction = t ? 0.25 : 0.4, c.rolling = t ? 0.1 : 0.05;
-    c.rolling_model = Model;
-    c.rolling_damping = t ? 0.0 : 0.3;
-    c = c.with_derived();
-  }
+  const auto constants = two_constant_sets(Model, 5e10, 2e10);
   constexpr int n = WallBatch::kSize;
   std::vector<double> v(3 * n), w(3 * n), records(motion::kStride * n);
   WallBatch b;
@@ -689,7 +695,7 @@ void compare_wall_batch_with_scalar(std::uint64_t seed, int count) {
   b.count = count;
   SphereState state;
   state.v = v.data(), state.w = w.data(), state.motion = records.data();
-  hertz_mindlin_wall_batch<Model, OneType>(b, state, constants, dt, 1.0 / dt);
+  hertz_mindlin_wall_batch<Model, OneType>(b, state, constants.data(), dt, 1.0 / dt);
   for (int q = 0; q < count; ++q) {
     const PairConstants& c = constants[b.type[q]];
     std::array<double, 6> h = history[static_cast<std::size_t>(q)];
@@ -705,12 +711,8 @@ void compare_wall_batch_with_scalar(std::uint64_t seed, int count) {
     EXPECT_LE((f - s.force).norm(), 1e-12 * (s.force.norm() + spring)) << "contact " << q;
     EXPECT_LE((t - ts).norm(), 1e-11 * (ts.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
     EXPECT_LE((roll - s.torque_rolling).norm(), 1e-11 * (s.torque_rolling.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
-    const Vec3 xi(b.hx[q], b.hy[q], b.hz[q]), xs(h[0], h[1], h[2]);
-    EXPECT_LE((xi - xs).norm(), 1e-12 * (xs.norm() + xi_before.norm()) + 1e-30) << "contact " << q;
-    if (Model == RollingModel::epsd) {
-      const Vec3 mi(b.mrx[q], b.mry[q], b.mrz[q]), ms(h[3], h[4], h[5]);
-      EXPECT_LE((mi - ms).norm(), 1e-12 * (ms.norm() + m_before.norm()) + 1e-30) << "contact " << q;
-    }
+    expect_springs_agree(q, Model == RollingModel::epsd, Vec3(b.hx[q], b.hy[q], b.hz[q]), Vec3(h[0], h[1], h[2]), xi_before,
+                         Vec3(b.mrx[q], b.mry[q], b.mrz[q]), Vec3(h[3], h[4], h[5]), m_before);
   }
   EXPECT_GT(sliding, 4) << "some contacts must slide (the Coulomb branch)";
   EXPECT_LT(sliding, count - 4) << "and some must stick";
