@@ -334,7 +334,7 @@ void Engine::compute_forces(double dt) {
     const Vec3 gravity = s_.gravity;
     const RollingModel rolling_model = s_.rolling_model;
     const PeriodicBox box = s_.periodic;
-    // where the batch kernel reads the spheres, the springs and the pair constants
+    // where the batch kernels read the spheres and the pair constants
     SphereState state;
     state.v = p_.v.data(), state.w = p_.w.data(), state.motion = motion_.data();
     state.constants = pp_.data();

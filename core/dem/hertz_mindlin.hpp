@@ -54,9 +54,11 @@ struct ContactResult {
   Vec3 torque_rolling;  ///< rolling resistance on i; the partner gets its negative
 };
 
-/// Hot loop kernel (about 2 contacts per particle and step): inlined into the force loop,
-/// with one square root for the normal and tangential dashpots together, none for a
-/// sticking contact's Coulomb test, and divisions only where a limit is hit.
+/// One contact, the model as written in docs/theory.md: the reference that the batch
+/// kernels (contact_batch.hpp: pairs and walls, which the force loop runs) reproduce
+/// without branches; tests/test_dem_contact.cpp holds them together to 1e-12. One
+/// square root for the normal and tangential dashpots together, none for a sticking
+/// contact's Coulomb test, and divisions only where a limit is hit.
 [[gnu::always_inline]] inline ContactResult hertz_mindlin(const PairConstants& c, const ContactGeometry& g, double* hist,
                                                           double dt, double inv_dt) {
   ContactResult out;
