@@ -531,10 +531,27 @@ std::array<PairConstants, 2> two_constant_sets(RollingModel model, double e_seco
   }
   return constants;
 }
-// A batch's springs against hertz_mindlin()'s for contact q, to rounding of the springs
-// before and after (the rolling spring with EPSD).
-void expect_springs_agree(int q, bool epsd, const Vec3& xi, const Vec3& xs, const Vec3& xi_before, const Vec3& mi,
-                          const Vec3& ms, const Vec3& m_before) {
+// hertz_mindlin() on one contact of a batch test: its result, whether it slides (the
+// Coulomb branch), and the Hertz spring's force, the scale of the rounding where the
+// spring and the dashpot cancel. h: the springs before, overwritten with those after.
+struct ScalarReference {
+  ContactResult result;
+  bool sliding;
+  double spring;
+};
+ScalarReference scalar_reference(const PairConstants& c, const ContactGeometry& g, std::array<double, 6>& h, double dt) {
+  const ContactResult s = hertz_mindlin(c, g, h.data(), dt, 1.0 / dt);
+  const Vec3 ft = s.force - s.force.dot(g.n) * g.n;
+  const double fn = s.force.dot(g.n);
+  return {s, fn > 0.0 && std::abs(ft.norm() - c.friction * fn) < 1e-9 * s.force.norm(),
+          4.0 / 3.0 * c.e_eff * std::sqrt(g.r_eff) * std::pow(g.overlap, 1.5)};
+}
+// A batch's springs (tangential, and rolling with EPSD) against hertz_mindlin()'s for
+// contact q, to rounding of the springs before and after.
+void expect_springs_agree(int q, bool epsd, const Vec3& xi, const Vec3& mi, const std::array<double, 6>& after,
+                          const std::array<double, 6>& before) {
+  const Vec3 xs(after[0], after[1], after[2]), ms(after[3], after[4], after[5]);
+  const Vec3 xi_before(before[0], before[1], before[2]), m_before(before[3], before[4], before[5]);
   EXPECT_LE((xi - xs).norm(), 1e-12 * (xs.norm() + xi_before.norm()) + 1e-30) << "contact " << q;
   if (epsd) {
     EXPECT_LE((mi - ms).norm(), 1e-12 * (ms.norm() + m_before.norm()) + 1e-30) << "contact " << q;
@@ -618,13 +635,11 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
   double largest = 0.0;
   for (int q = 0; q < count; ++q) {
     const PairConstants& c = constants[b.pair[q]];
-    std::array<double, 6> h = history[static_cast<std::size_t>(q)];
-    const Vec3 xi_before(h[0], h[1], h[2]), m_before(h[3], h[4], h[5]);
+    const std::array<double, 6>& before = history[static_cast<std::size_t>(q)];
+    std::array<double, 6> h = before;
     const ContactGeometry& g = geometry[static_cast<std::size_t>(q)];
-    const ContactResult s = hertz_mindlin(c, g, h.data(), dt, 1.0 / dt);
-    const Vec3 ft = s.force - s.force.dot(g.n) * g.n;
-    const double fn = s.force.dot(g.n);
-    sliding += fn > 0.0 && std::abs(ft.norm() - c.friction * fn) < 1e-9 * s.force.norm();
+    const auto [s, slides, spring] = scalar_reference(c, g, h, dt);
+    sliding += slides;
     const double ri = b.ri[q], rj = b.rj[q];
     largest = std::max(largest, g.overlap / (2.0 * std::min(ri, rj)));
     const Vec3 f(b.fx[q], b.fy[q], b.fz[q]);
@@ -632,12 +647,11 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
     const Vec3 ts = s.torque_rolling - ri * s.n_cross_ft;
     const Vec3 ts_j = -s.torque_rolling - rj * s.n_cross_ft;  // on the partner
     // rounding relative to the terms that may cancel: the Hertz spring against its dashpot
-    const double spring = 4.0 / 3.0 * c.e_eff * std::sqrt(g.r_eff) * std::pow(g.overlap, 1.5);
     EXPECT_LE((f - s.force).norm(), 1e-12 * (s.force.norm() + spring)) << "contact " << q;
     EXPECT_LE((ti - ts).norm(), 1e-11 * (ts.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
     EXPECT_LE((tj - ts_j).norm(), 1e-11 * (ts_j.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
-    expect_springs_agree(q, Model == RollingModel::epsd, Vec3(b.hx[q], b.hy[q], b.hz[q]), Vec3(h[0], h[1], h[2]), xi_before,
-                         Vec3(b.mrx[q], b.mry[q], b.mrz[q]), Vec3(h[3], h[4], h[5]), m_before);
+    expect_springs_agree(q, Model == RollingModel::epsd, Vec3(b.hx[q], b.hy[q], b.hz[q]), Vec3(b.mrx[q], b.mry[q], b.mrz[q]),
+                         h, before);
   }
   EXPECT_GT(sliding, 4) << "some contacts must slide (the Coulomb branch)";
   EXPECT_LT(sliding, count - 4) << "and some must stick";
@@ -698,21 +712,18 @@ void compare_wall_batch_with_scalar(std::uint64_t seed, int count) {
   hertz_mindlin_wall_batch<Model, OneType>(b, state, constants.data(), dt, 1.0 / dt);
   for (int q = 0; q < count; ++q) {
     const PairConstants& c = constants[b.type[q]];
-    std::array<double, 6> h = history[static_cast<std::size_t>(q)];
-    const Vec3 xi_before(h[0], h[1], h[2]), m_before(h[3], h[4], h[5]);
+    const std::array<double, 6>& before = history[static_cast<std::size_t>(q)];
+    std::array<double, 6> h = before;
     const ContactGeometry& g = geometry[static_cast<std::size_t>(q)];
-    const ContactResult s = hertz_mindlin(c, g, h.data(), dt, 1.0 / dt);
-    const Vec3 ft = s.force - s.force.dot(g.n) * g.n;
-    const double fn = s.force.dot(g.n);
-    sliding += fn > 0.0 && std::abs(ft.norm() - c.friction * fn) < 1e-9 * s.force.norm();
-    const double spring = 4.0 / 3.0 * c.e_eff * std::sqrt(g.r_eff) * std::pow(g.overlap, 1.5);
+    const auto [s, slides, spring] = scalar_reference(c, g, h, dt);
+    sliding += slides;
     const Vec3 f(b.fx[q], b.fy[q], b.fz[q]), t(b.tx[q], b.ty[q], b.tz[q]), roll(b.rollx[q], b.rolly[q], b.rollz[q]);
     const Vec3 ts = s.torque_rolling - g.r_eff * s.n_cross_ft;
     EXPECT_LE((f - s.force).norm(), 1e-12 * (s.force.norm() + spring)) << "contact " << q;
     EXPECT_LE((t - ts).norm(), 1e-11 * (ts.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
     EXPECT_LE((roll - s.torque_rolling).norm(), 1e-11 * (s.torque_rolling.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
-    expect_springs_agree(q, Model == RollingModel::epsd, Vec3(b.hx[q], b.hy[q], b.hz[q]), Vec3(h[0], h[1], h[2]), xi_before,
-                         Vec3(b.mrx[q], b.mry[q], b.mrz[q]), Vec3(h[3], h[4], h[5]), m_before);
+    expect_springs_agree(q, Model == RollingModel::epsd, Vec3(b.hx[q], b.hy[q], b.hz[q]), Vec3(b.mrx[q], b.mry[q], b.mrz[q]),
+                         h, before);
   }
   EXPECT_GT(sliding, 4) << "some contacts must slide (the Coulomb branch)";
   EXPECT_LT(sliding, count - 4) << "and some must stick";

@@ -51,12 +51,12 @@ struct PairBatch {
   alignas(64) std::size_t slot_i[kSize], slot_j[kSize];
   alignas(64) std::size_t entry[kSize];  ///< the contact's neighbour-list entry (its springs)
   alignas(64) std::size_t pair[kSize];   ///< index of the pair's constants
+  // the spheres' motion records, transposed: value c of lane b's i and j
+  alignas(64) double motion_i[motion::kValues][kSize], motion_j[motion::kValues][kSize];
   // the springs: copied in by the force loop (hx .. hz, and mrx .. mrz with EPSD) and
   // overwritten with their new values (written back by the force loop: a store through
   // each contact's index would be a scatter, which keeps GCC from vectorising the loop,
   // and the loads through it were gathers, emulated one value at a time)
-  // the spheres' motion records, transposed: value c of lane b's i and j
-  alignas(64) double motion_i[motion::kValues][kSize], motion_j[motion::kValues][kSize];
   alignas(64) double hx[kSize], hy[kSize], hz[kSize], mrx[kSize], mry[kSize], mrz[kSize];
   // outputs: the force on i (j takes its negative) and the torques on i and on j
   alignas(64) double fx[kSize], fy[kSize], fz[kSize];

@@ -523,16 +523,17 @@ void Engine::compute_forces(double dt) {
           continue;
         }
         mask |= bit;
+        const double overlap = ri - wc.gap;
         const int q = walls.count++;
         walls.nx[q] = wc.normal[0], walls.ny[q] = wc.normal[1], walls.nz[q] = wc.normal[2];
-        walls.overlap[q] = ri - wc.gap, walls.radius[q] = ri;
+        walls.overlap[q] = overlap, walls.radius[q] = ri;
         walls.ux[q] = wc.velocity[0], walls.uy[q] = wc.velocity[1], walls.uz[q] = wc.velocity[2];
         walls.slot[q] = i, walls.type[q] = ti, walls.wall[q] = static_cast<int>(wl), walls.springs[q] = h;
         walls.hx[q] = h[0], walls.hy[q] = h[1], walls.hz[q] = h[2], walls.mrx[q] = h[3], walls.mry[q] = h[4], walls.mrz[q] = h[5];
         const Vec3 arm = xi - wc.gap * wc.normal - walls_[wl].point;
         walls.armx[q] = arm[0], walls.army[q] = arm[1], walls.armz[q] = arm[2];
         ++wall_contacts;
-        if (ri - wc.gap > max_overlap * 2.0 * ri) max_overlap = (ri - wc.gap) / (2.0 * ri);
+        if (overlap > max_overlap * 2.0 * ri) max_overlap = overlap / (2.0 * ri);
       }
       wall_mask_[i] = static_cast<std::uint16_t>(mask);
     }
