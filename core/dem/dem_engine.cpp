@@ -146,6 +146,7 @@ void Engine::prepare(double dt) {
   for (double r : p_.radius) rmax = std::max(rmax, r);
   skin_ = s_.skin > 0.0 ? s_.skin : 0.5 * rmax;
   if (s_.periodic.any()) wrap_positions();
+  wall_springs_live_ = false;  // the walls' springs start at zero
   wall_history_.assign(walls_.size(), std::vector<double>(kHistory * p_.size(), 0.0));
   if (basset_) basset_->resize(p_.size());
   rebuild();
@@ -157,7 +158,32 @@ void Engine::prepare(double dt) {
   prepared_ = true;
 }
 
+void Engine::sync_near_springs() const {
+  if (!near_springs_live_) return;
+  const NeighborList::Rows rows = list_.rows();
+  const auto stride = static_cast<std::size_t>(list_.history_stride());
+  for (const NearRows& near : near_)
+    for (std::size_t m = 0; m < near.size; ++m) {
+      const std::size_t k = near.entries[m].entry;
+      std::copy_n(&near.springs[stride * m], stride, rows.history + stride * k);
+      rows.holds[k] = near.holds[m];
+    }
+  near_springs_live_ = false;
+}
+
+void Engine::sync_wall_springs() const {
+  if (!wall_springs_live_) return;
+  for (std::size_t r = 0; r < wall_rows_.size(); ++r) {
+    std::size_t s = wall_row_start_[r];
+    for (std::uint32_t bits = wall_row_bits_[r]; bits != 0; bits &= bits - 1, ++s)
+      std::copy_n(&wall_springs_[kHistory * s], kHistory, &wall_history_[static_cast<std::size_t>(__builtin_ctz(bits))][kHistory * wall_rows_[r]]);
+  }
+  wall_springs_live_ = false;
+}
+
 void Engine::rebuild() {
+  sync_near_springs();  // the build carries the list's history over
+  sync_wall_springs();  // the slots are about to move
   const std::size_t n = p_.size();
   std::vector<std::size_t> previous(n);
   std::iota(previous.begin(), previous.end(), 0);
@@ -214,15 +240,28 @@ void Engine::find_wall_candidates() {
   // r + skin/2 now cannot be touched before then. Such a wall is skipped in the force
   // loop; the turning distance fields and the head (cut off at its join, so the gap
   // jumps there) are checked for every sphere and step.
+  sync_wall_springs();  // by the rows about to be replaced
   const std::size_t n = p_.size(), nw = walls_.size();
   const std::vector<double>& xb = list_.positions_at_build();
   wall_candidates_.assign(n, 0);
-  // the force loop's walls visit only the spheres with a candidate or a contact
+  // the force loop's walls visit only the spheres with a candidate or a contact, and
+  // their springs come along in its order
   const auto list_rows = [&] {
-    wall_rows_.clear();
-    for (std::size_t i = 0; i < n; ++i)
-      if (wall_candidates_[i] != 0 || (i < wall_mask_.size() && wall_mask_[i] != 0))
-        wall_rows_.push_back(static_cast<std::uint32_t>(i));
+    wall_rows_.clear(), wall_row_bits_.clear(), wall_row_start_.assign(1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t bits = wall_candidates_[i] | (i < wall_mask_.size() ? wall_mask_[i] : 0u);
+      if (bits == 0) continue;
+      wall_rows_.push_back(static_cast<std::uint32_t>(i));
+      wall_row_bits_.push_back(bits);
+      wall_row_start_.push_back(wall_row_start_.back() + static_cast<std::uint32_t>(__builtin_popcount(bits)));
+    }
+    wall_springs_.resize(kHistory * std::size_t{wall_row_start_.back()});
+    for (std::size_t r = 0; r < wall_rows_.size(); ++r) {
+      std::size_t s = wall_row_start_[r];
+      for (std::uint32_t bits = wall_row_bits_[r]; bits != 0; bits &= bits - 1, ++s)
+        std::copy_n(&wall_history_[static_cast<std::size_t>(__builtin_ctz(bits))][kHistory * wall_rows_[r]], kHistory, &wall_springs_[kHistory * s]);
+    }
+    wall_springs_live_ = true;
   };
   if (xb.size() != 3 * n) {  // not built for these particles: every wall, every sphere
     wall_candidates_.assign(n, static_cast<std::uint16_t>((1u << nw) - 1u));
@@ -300,15 +339,6 @@ void Engine::compute_forces(double dt) {
 #pragma omp parallel reduction(+ : contacts, wall_contacts) reduction(max : max_overlap) if (n >= kParallelParticles)
   {
     const int nthreads = omp_get_num_threads(), tid = omp_get_thread_num();
-#pragma omp single
-    {
-      spills_.assign(static_cast<std::size_t>(nthreads), {});
-      thread_loads_.assign(static_cast<std::size_t>(nthreads) * nw, WallLoad{});
-      near_refresh_ = near_on && (near_expired || near_.size() != static_cast<std::size_t>(nthreads));
-      if (near_on) near_.resize(static_cast<std::size_t>(nthreads));
-    }
-    auto& spill = spills_[static_cast<std::size_t>(tid)];
-    WallLoad* loads = thread_loads_.data() + static_cast<std::size_t>(tid) * nw;
     // This thread's chunk: equal shares of the estimated work (estimate_row_work), not
     // equal numbers of spheres. The split depends only on the list and its build
     // positions, so the sums stay the same for the same thread count.
@@ -323,6 +353,22 @@ void Engine::compute_forces(double dt) {
       return static_cast<std::size_t>(std::lower_bound(row_work_.begin(), row_work_.end() - 1, share) - row_work_.begin());
     };
     const std::size_t lo = boundary(tid), hi = boundary(tid + 1);
+#pragma omp single
+    {
+      spills_.assign(static_cast<std::size_t>(nthreads), {});
+      thread_loads_.assign(static_cast<std::size_t>(nthreads) * nw, WallLoad{});
+      // the near lists are made anew by every thread or none (each makes its own chunk's)
+      bool chunks_moved = near_.size() != static_cast<std::size_t>(nthreads);
+      for (int t = 0; t < nthreads && !chunks_moved; ++t)
+        chunks_moved = near_[static_cast<std::size_t>(t)].lo != boundary(t) || near_[static_cast<std::size_t>(t)].hi != boundary(t + 1);
+      near_refresh_ = near_on && (near_expired || chunks_moved);
+      // a pass that reads the list's rows reads their springs there (and a thread count
+      // that changed drops near lists)
+      if (!near_on || near_refresh_) sync_near_springs();
+      if (near_on) near_.resize(static_cast<std::size_t>(nthreads));
+    }
+    auto& spill = spills_[static_cast<std::size_t>(tid)];
+    WallLoad* loads = thread_loads_.data() + static_cast<std::size_t>(tid) * nw;
     PairBatch batch;
     // The arrays as raw pointers private to the thread (in registers, not reloaded
     // through the shared particle arrays after each store).
@@ -334,6 +380,22 @@ void Engine::compute_forces(double dt) {
     const Vec3 gravity = s_.gravity;
     const RollingModel rolling_model = s_.rolling_model;
     const PeriodicBox box = s_.periodic;
+    // this chunk's near list: made in this pass from the whole rows, or read
+    NearRows no_near;
+    NearRows& near = near_on ? near_[static_cast<std::size_t>(tid)] : no_near;
+    const bool make_near = near_on && near_refresh_;
+    const bool read_near = near_on && !make_near;
+    if (make_near) {
+      near.lo = lo, near.hi = hi;
+      near.count.assign(hi - lo, 0);
+      near.entries.resize(rows.offsets[hi] - rows.offsets[lo]);
+    }
+    NearEntry* const near_entries = near.entries.data();
+    std::size_t near_end = 0;  // the pairs so far, in the loop's order
+    // where the pairs' springs and flags are: read from the near list, at the pair's
+    // place in it (in the loop's order), else at its list entry
+    double* const springs = read_near ? near.springs.data() : rows.history;
+    unsigned char* const holds = read_near ? near.holds.data() : rows.holds;
     // where the batch kernels read the spheres and the pair constants
     SphereState state;
     state.v = p_.v.data(), state.w = p_.w.data(), state.motion = motion_.data();
@@ -354,7 +416,7 @@ void Engine::compute_forces(double dt) {
         } else {
           spill.push_back({j, Vec3(-f[0], -f[1], -f[2]), Vec3(tj[0], tj[1], tj[2])});
         }
-        double* h = rows.history + history_stride * batch.entry[q];
+        double* h = springs + history_stride * batch.entry[q];
         h[0] = batch.hx[q], h[1] = batch.hy[q], h[2] = batch.hz[q];
         if (epsd) h[3] = batch.mrx[q], h[4] = batch.mry[q], h[5] = batch.mrz[q];
       }
@@ -399,26 +461,6 @@ void Engine::compute_forces(double dt) {
     constexpr std::size_t kListAhead = 16;
     // not where most rows are empty (a dilute phase), which only pays for the prefetches
     const bool fetch_ahead = rows.offsets[un] > un;
-    // this chunk's near list: made in this pass from the whole rows, or read
-    NearRows no_near;
-    NearRows& near = near_on ? near_[static_cast<std::size_t>(tid)] : no_near;
-    const bool make_near = near_on && (near_refresh_ || near.lo != lo || near.hi != hi);
-    const bool read_near = near_on && !make_near;
-    if (make_near) {
-      near.lo = lo, near.hi = hi;
-      near.count.assign(hi - lo, 0);
-      near.entries.resize(rows.offsets[hi] - rows.offsets[lo]);
-    }
-    NearEntry* const near_entries = near.entries.data();
-    std::size_t near_end = 0;  // the pairs so far, in the loop's order
-    // read: the springs and flags of the pairs kNearAhead ahead (about 16 rows of a bed)
-    constexpr std::size_t kNearAhead = 48;
-    const auto prefetch_near = [&](std::size_t m) __attribute__((always_inline)) {
-      if (m >= near.size) return;
-      const std::size_t k = near_entries[m].entry;
-      __builtin_prefetch(rows.history + history_stride * k, 1);
-      __builtin_prefetch(rows.holds + k, 1);
-    };
     const auto prefetch_list = [&](std::size_t row) __attribute__((always_inline)) {
       const std::size_t b = rows.offsets[row];
       __builtin_prefetch(rows.neighbors + b);
@@ -427,8 +469,7 @@ void Engine::compute_forces(double dt) {
       __builtin_prefetch(rows.holds + b, 1);
     };
     for (std::size_t i = hi; i-- > lo;) {
-      if (read_near) prefetch_near(near_end + kNearAhead);
-      else if (fetch_ahead && i >= lo + kListAhead) prefetch_list(i - kListAhead);
+      if (!read_near && fetch_ahead && i >= lo + kListAhead) prefetch_list(i - kListAhead);
       // (the mass from the motion record, whose line the kernel reads anyway)
       const double gravity_mass = state.motion[motion::kStride * i + motion::kRecordMass];
       for (int q = 0; q < 3; ++q) force[3 * i + q] = gravity_mass * gravity[q], torque[3 * i + q] = 0.0;
@@ -456,15 +497,15 @@ void Engine::compute_forces(double dt) {
             const bool touching = d2 < rs * rs;
             batch.rx[q] = r[0], batch.ry[q] = r[1], batch.rz[q] = r[2], batch.ri[q] = ri, batch.rj[q] = rj;
             batch.slot_i[q] = i, batch.slot_j[q] = j, batch.entry[q] = k;
-            const double* h = rows.history + history_stride * k;
+            const double* h = springs + history_stride * k;
             batch.hx[q] = h[0], batch.hy[q] = h[1], batch.hz[q] = h[2];
             if (epsd) batch.mrx[q] = h[3], batch.mry[q] = h[4], batch.mrz[q] = h[5];
             batch.pair[q] = nt_types == 1 ? 0 : pair_row + static_cast<std::size_t>(type[j]);
             // a contact lost since the last step: its springs relax (below)
-            const bool held = rows.holds[k] != 0;
+            const bool held = holds[k] != 0;
             lost[n_lost] = k;
             n_lost += (!touching) & held;
-            if (held != touching) rows.holds[k] = touching;  // rare: the list stays clean
+            if (held != touching) holds[k] = touching;  // rare: the list stays clean
             q += touching;
             if (make_near) {  // a pair that may touch before the near list expires
               near_entries[near_end] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(j)};
@@ -472,17 +513,17 @@ void Engine::compute_forces(double dt) {
             }
           }
           for (int e = 0; e < n_lost; ++e) {
-            double* h = rows.history + history_stride * lost[e];
+            double* h = springs + history_stride * lost[e];
             std::fill(h, h + history_stride, 0.0);
           }
           batch.count = q;
         }
       };
-      if (read_near) {
+      if (read_near) {  // the springs and flags at the pair's place m in the near list
         const std::size_t m0 = near_end;
         near_end += near.count[hi - 1 - i];
         test_pairs(m0, near_end, [&](std::size_t m) __attribute__((always_inline)) {
-          return std::pair<std::size_t, std::size_t>(near_entries[m].entry, near_entries[m].partner);
+          return std::pair<std::size_t, std::size_t>(m, near_entries[m].partner);
         });
       } else {
         const std::size_t near_row = near_end;
@@ -499,22 +540,23 @@ void Engine::compute_forces(double dt) {
     // forces in the wall batch (flush_walls). Not in the rows above: the spheres' sums
     // then take the walls' share at a point that depends on when the pairs' batch
     // filled, which differs with and without the near lists.
+    // (a wall row's walls are those it had at find_wall_candidates: its contacts since
+    // are among them, and a contact lost since is checked in vain)
     const auto rows_lo = std::lower_bound(wall_rows_.begin(), wall_rows_.end(), lo);
     const auto rows_hi = std::lower_bound(rows_lo, wall_rows_.end(), hi);
-    for (auto row = rows_lo; row != rows_hi; ++row) {
-      const std::size_t i = *row;
+    for (auto r = static_cast<std::size_t>(rows_lo - wall_rows_.begin()); r < static_cast<std::size_t>(rows_hi - wall_rows_.begin()); ++r) {
+      const std::size_t i = wall_rows_[r];
       std::uint32_t mask = wall_mask_[i];
-      const std::uint32_t wall_bits = wall_candidates_[i] | mask;
-      if (wall_bits == 0) continue;
+      const std::uint32_t wall_bits = wall_row_bits_[r];
+      double* h = &wall_springs_[kHistory * std::size_t{wall_row_start_[r]}];  // its first wall's springs
       const Vec3 xi = load(p_.x, i);
       const double ri = radius[i];
       const auto ti = nt_types == 1 ? std::size_t{0} : static_cast<std::size_t>(type[i]);
       if (walls.count + __builtin_popcount(wall_bits) > WallBatch::kSize) flush_walls();
-      for (std::uint32_t unchecked = wall_bits; unchecked != 0; unchecked &= unchecked - 1) {
+      for (std::uint32_t unchecked = wall_bits; unchecked != 0; unchecked &= unchecked - 1, h += kHistory) {
         const auto wl = static_cast<std::size_t>(__builtin_ctz(unchecked));  // the lowest wall left
         const std::uint32_t bit = 1u << wl;
         WallContact wc;
-        double* h = &wall_history_[wl][kHistory * i];
         if (!wall_contact(walls_[wl], xi, ri, wc) || wc.gap >= ri) {
           if (mask & bit) {  // contact lost since the last step: the springs relax
             std::fill(h, h + kHistory, 0.0);
@@ -538,7 +580,16 @@ void Engine::compute_forces(double dt) {
       wall_mask_[i] = static_cast<std::uint16_t>(mask);
     }
     flush_walls();
-    if (make_near) near.size = near_end;
+    if (make_near) {  // the near pairs take their springs and flags along
+      near.size = near_end;
+      near.springs.resize(history_stride * near_end);
+      near.holds.resize(near_end);
+      for (std::size_t m = 0; m < near_end; ++m) {
+        const std::size_t k = near_entries[m].entry;
+        std::copy_n(rows.history + history_stride * k, history_stride, &near.springs[history_stride * m]);
+        near.holds[m] = rows.holds[k];
+      }
+    }
 #pragma omp barrier
     // spilled reactions onto this thread's chunk, from every thread in thread order
     for (const auto& sp : spills_)
@@ -557,6 +608,7 @@ void Engine::compute_forces(double dt) {
   stats_.max_overlap = max_overlap;
   if (near_on && near_refresh_) {
     near_valid_ = true;
+    near_springs_live_ = true;
     near_drift_ = 0.0;
     ++near_builds_;
   }
@@ -673,6 +725,7 @@ void Engine::step(double dt) {
 std::vector<double> Engine::contact_counts() const {
   std::vector<double> count(p_.size(), 0.0);
   if (!list_.built_for(p_)) return count;  // no force evaluation on these spheres yet
+  sync_near_springs();  // the flags
   for (std::size_t i = 0; i < p_.size(); ++i)
     for (std::size_t k = list_.begin(i); k < list_.end(i); ++k)
       if (list_.in_contact(k)) count[i] += 1, count[list_.neighbor(k)] += 1;
@@ -746,6 +799,7 @@ std::vector<double> Engine::serialize() const {
   for (const auto* a : {&p_.x, &p_.v, &p_.w, &p_.f, &p_.t, &p_.radius, &p_.mass, &p_.inertia, &p_.id, &p_.band,
                         &p_.type, &counts})
     d.insert(d.end(), a->begin(), a->end());
+  sync_wall_springs();
   for (std::size_t i = 0; i < n; ++i)  // the wall history per particle, then per wall
     for (const auto& h : wall_history_) d.insert(d.end(), &h[kHistory * i], &h[kHistory * i] + kHistory);
   // the per-particle state blocks, each its stride (0: none) first, so that a restart can
@@ -757,6 +811,7 @@ std::vector<double> Engine::serialize() const {
   d.insert(d.end(), p_.self_induced.begin(), p_.self_induced.end());
   d.push_back(skin_);
   d.push_back(static_cast<double>(rebuilds_since_reorder_));
+  sync_near_springs();
   const auto l = list_.serialize();
   d.insert(d.end(), l.begin(), l.end());
   return d;
@@ -766,6 +821,7 @@ void Engine::deserialize(const std::vector<double>& d) {
   const auto n = static_cast<std::size_t>(d.at(0));
   p_.resize(n);
   const std::size_t nw = walls_.size();
+  wall_springs_live_ = false;  // the walls' springs come from the checkpoint
   wall_history_.assign(nw, std::vector<double>(kHistory * n, 0.0));
   std::size_t k = 1;
   std::vector<double> counts(n);  // the contact counts: found again from the list (contact_counts)
@@ -803,6 +859,7 @@ void Engine::deserialize(const std::vector<double>& d) {
              "self-induced-velocity state", "coupling.self_induced_correction differs");
   skin_ = d.at(k++);
   rebuilds_since_reorder_ = static_cast<long>(d.at(k++));
+  near_springs_live_ = false;  // the list's history comes from the checkpoint
   list_.deserialize(std::vector<double>(d.begin() + static_cast<long>(k), d.end()), n);
   wall_candidates_.clear();  // found again from the list's build positions
   near_valid_ = false;       // and the near lists from the positions

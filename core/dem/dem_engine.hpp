@@ -148,6 +148,11 @@ class Engine {
 
  private:
   void compute_forces(double dt);
+  /// The near lists' springs and flags back into the neighbour list, where they are
+  /// live (near_springs_live_); the state is the same, only where it is kept.
+  void sync_near_springs() const;
+  /// The same for the walls: wall_springs_ back into wall_history_.
+  void sync_wall_springs() const;
   void rebuild();
   /// Per particle, the walls within reach until the next rebuild.
   void find_wall_candidates();
@@ -168,11 +173,14 @@ class Engine {
   std::vector<PairConstants> pp_, pw_;  // per pair of types (row-major), per type with the walls
   ParticleArrays p_;
   std::vector<Wall> walls_;
-  NeighborList list_;
-  // per wall, per particle: kHistory values (wall by wall, so that the spheres on one
-  // wall, neighbours in the arrays, read neighbouring memory; checkpoints keep them
-  // particle by particle)
-  std::vector<std::vector<double>> wall_history_;
+  // mutable: while the near lists hold the live springs of their pairs (near_springs_live_)
+  // the list's copies are stale, and its const readers (contact_counts, serialize) first
+  // have sync_near_springs write them back
+  mutable NeighborList list_;
+  // per wall, per particle: kHistory values (checkpoints keep them particle by
+  // particle). mutable: while the force loop's copies (wall_springs_) are live, these
+  // are stale, and const readers (serialize) first have sync_wall_springs write them back
+  mutable std::vector<std::vector<double>> wall_history_;
   // per slot: what the contact kernel reads of the sphere (contact_batch.hpp, motion::),
   // written by the first half kick; not in checkpoints (the kick writes it anew)
   std::vector<double, AlignedAllocator<double>> motion_;
@@ -189,6 +197,15 @@ class Engine {
   std::vector<std::uint16_t> wall_candidates_;
   // the slots with a candidate wall or a wall contact, ascending (find_wall_candidates)
   std::vector<std::uint32_t> wall_rows_;
+  // per wall row: the walls the force loop checks (candidates and contacts), and where
+  // its springs start in wall_springs_ (one value more: the end)
+  std::vector<std::uint32_t> wall_row_bits_, wall_row_start_;
+  // The wall contacts' springs in the force loop's order, kHistory values for each of a
+  // wall row's walls in turn: read as a stream. Kept by slot (wall_history_), a wall's
+  // spheres lie apart in the arrays, and the loop waited for each of their lines. Live
+  // from find_wall_candidates until sync_wall_springs writes them back.
+  std::vector<double> wall_springs_;
+  mutable bool wall_springs_live_ = false;
   // prefix sums over the rows of the force loop's estimated work (estimate_row_work):
   // n + 1 values, or empty until the list is built
   std::vector<double> row_work_;
@@ -202,12 +219,20 @@ class Engine {
   struct NearEntry {
     std::uint32_t entry, partner;  ///< the pair's neighbour-list entry, and its partner
   };
+  // Each near pair keeps its springs and its contact flag here, in the loop's order, so
+  // that the loop reads them as a stream: read through the pair's list entry, scattered
+  // over the list's history, they were the loop's most waited-for loads. They are the
+  // live copies from the pass that makes the lists until sync_near_springs writes them
+  // back into the list (before the list is rebuilt, read whole or saved).
   struct NearRows {
     std::size_t lo = 0, hi = 0, size = 0;  ///< the chunk it was made for; its pairs
     std::vector<std::uint32_t> count;      ///< per row of the chunk, from its last row down
     std::vector<NearEntry> entries;
+    std::vector<double> springs;           ///< per pair: the list's history_stride() values
+    std::vector<unsigned char> holds;      ///< per pair: the list's holds flag
   };
   std::vector<NearRows> near_;
+  mutable bool near_springs_live_ = false;  // the near lists hold their pairs' springs
   double near_drift_ = 0.0;
   bool near_valid_ = false;
   bool near_refresh_ = false;  // this force evaluation makes them anew (shared by the threads)
