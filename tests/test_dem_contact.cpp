@@ -759,8 +759,10 @@ namespace {
 // A pour of 1500 spheres into a box (or a box periodic in x and y) for 5000 steps: the
 // bed forms, so the near lists are made many times, contacts are made and lost, and the
 // neighbour list is rebuilt and the spheres reordered. Returns the engine's state.
+// read_midway: the contact counts and the state are read every 97 steps, as output and
+// checkpoints do (the near lists and the wall rows then write their springs back).
 std::vector<double> pour(bool near_lists, bool periodic, int threads, long* near_builds = nullptr,
-                         long* list_builds = nullptr, double* near_share = nullptr) {
+                         long* list_builds = nullptr, double* near_share = nullptr, bool read_midway = false) {
   EngineSettings s = settings(0.5, 0.5, 0.05);
   s.gravity = Vec3(0, 0, -9.81);
   s.near_lists = near_lists;
@@ -790,6 +792,10 @@ std::vector<double> pour(bool near_lists, bool periodic, int threads, long* near
   double near_pairs = 0, listed_pairs = 0;
   for (int n = 0; n < 5000; ++n) {
     eng.step(dt);
+    if (read_midway && n % 97 == 0) {
+      EXPECT_EQ(eng.contact_counts().size(), 1500u);
+      EXPECT_FALSE(eng.serialize().empty());
+    }
     near_pairs += static_cast<double>(eng.near_pairs()), listed_pairs += static_cast<double>(eng.neighbor_pairs());
   }
   omp_set_num_threads(before);
@@ -811,11 +817,14 @@ std::vector<double> pour(bool near_lists, bool periodic, int threads, long* near
 TEST(DemNeighbors, NearListsGiveTheSameRunBitForBit) {
   // The near lists only leave out pairs that cannot touch before they are made anew:
   // the same contacts in the same order, so the same state to the last bit, on one
-  // thread and on two, in a box and through periodic sides.
+  // thread and on two, in a box and through periodic sides. Their springs, and the wall
+  // rows', kept in the loop's order and written back when the list is read whole, give
+  // the same state however often it is read in between.
   for (const auto& [periodic, threads] : {std::pair{false, 1}, std::pair{false, 2}, std::pair{true, 2}}) {
       long near_builds = 0, list_builds = 0;
       double near_share = 0;
-      const auto with = pour(true, periodic, threads, &near_builds, &list_builds, &near_share);
+      // (the run with them also reads its state midway, which must not change it)
+      const auto with = pour(true, periodic, threads, &near_builds, &list_builds, &near_share, true);
       const auto without = pour(false, periodic, threads);
       ASSERT_EQ(with.size(), without.size());
       std::size_t differ = 0;

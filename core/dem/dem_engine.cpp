@@ -606,9 +606,12 @@ void Engine::compute_forces(double dt) {
   stats_.contacts = contacts;
   stats_.wall_contacts = wall_contacts;
   stats_.max_overlap = max_overlap;
+  // the loop's copies of the springs are now the live ones (newer than the list's and the
+  // per-slot wall history, even where a reader had them written back since they were made)
+  near_springs_live_ = near_on;
+  wall_springs_live_ = true;
   if (near_on && near_refresh_) {
     near_valid_ = true;
-    near_springs_live_ = true;
     near_drift_ = 0.0;
     ++near_builds_;
   }
