@@ -41,26 +41,43 @@ struct SphereState {
 };
 
 struct PairBatch {
-  static constexpr int kSize = 32;
+  static constexpr int kSize = 32;  ///< the kernel evaluates at most this many contacts
   static constexpr int kLanes = 8;  ///< the kernel evaluates whole multiples of this (padded)
   static_assert(kSize % kLanes == 0);
+  /// The inputs hold up to two batches: the force loop adds a whole row's piece and then
+  /// evaluates the first kSize contacts, and carry_over moves the rest to the front. A
+  /// batch cut at the last row that fitted left room for up to a row's pairs (3.4 on
+  /// average in a settled bed), evaluated as padding.
+  static constexpr int kCapacity = 2 * kSize;
   int count = 0;
   // inputs, written by the force loop (i: the list row's sphere; j: its partner)
-  alignas(64) double rx[kSize], ry[kSize], rz[kSize];  ///< x_i - x_j (nearest image)
-  alignas(64) double ri[kSize], rj[kSize];             ///< radii
-  alignas(64) std::size_t slot_i[kSize], slot_j[kSize];
-  alignas(64) std::size_t entry[kSize];  ///< the contact's neighbour-list entry (its springs)
-  alignas(64) std::size_t pair[kSize];   ///< index of the pair's constants
+  alignas(64) double rx[kCapacity], ry[kCapacity], rz[kCapacity];  ///< x_i - x_j (nearest image)
+  alignas(64) double ri[kCapacity], rj[kCapacity];                 ///< radii
+  alignas(64) std::size_t slot_i[kCapacity], slot_j[kCapacity];
+  alignas(64) std::size_t entry[kCapacity];  ///< the contact's neighbour-list entry (its springs)
+  alignas(64) std::size_t pair[kCapacity];   ///< index of the pair's constants
   // the spheres' motion records, transposed: value c of lane b's i and j
   alignas(64) double motion_i[motion::kValues][kSize], motion_j[motion::kValues][kSize];
   // the springs: copied in by the force loop (hx .. hz, and mrx .. mrz with EPSD) and
   // overwritten with their new values (written back by the force loop: a store through
   // each contact's index would be a scatter, which keeps GCC from vectorising the loop,
   // and the loads through it were gathers, emulated one value at a time)
-  alignas(64) double hx[kSize], hy[kSize], hz[kSize], mrx[kSize], mry[kSize], mrz[kSize];
+  alignas(64) double hx[kCapacity], hy[kCapacity], hz[kCapacity], mrx[kCapacity], mry[kCapacity], mrz[kCapacity];
   // outputs: the force on i (j takes its negative) and the torques on i and on j
   alignas(64) double fx[kSize], fy[kSize], fz[kSize];
   alignas(64) double tix[kSize], tiy[kSize], tiz[kSize], tjx[kSize], tjy[kSize], tjz[kSize];
+
+  /// The inputs of the contacts `done` .. total - 1 to the front, once the first `done`
+  /// have been evaluated and scattered: they stay in order, and count becomes their number.
+  void carry_over(int done, int total) {
+    for (int b = 0; b < total - done; ++b) {
+      const int a = done + b;
+      rx[b] = rx[a], ry[b] = ry[a], rz[b] = rz[a], ri[b] = ri[a], rj[b] = rj[a];
+      slot_i[b] = slot_i[a], slot_j[b] = slot_j[a], entry[b] = entry[a], pair[b] = pair[a];
+      hx[b] = hx[a], hy[b] = hy[a], hz[b] = hz[a], mrx[b] = mrx[a], mry[b] = mry[a], mrz[b] = mrz[a];
+    }
+    count = total - done;
+  }
 };
 
 /// Lanes b .. b+3 of the spheres `slot` into out[c][b .. b+3] (c: motion::kV ...): per

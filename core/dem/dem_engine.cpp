@@ -404,9 +404,13 @@ void Engine::compute_forces(double dt) {
     // the partner j, directly in this chunk, else through the spill list
     // (the kernel gives both torques and the largest overlap; the contact counts come
     // from the list's flags when they are asked for, contact_counts)
-    const auto flush = [&] {
+    // (the first `lanes` contacts: kSize of them, or all that are left at the end; the
+    // rest stays in the batch, in order)
+    const auto flush = [&](int lanes) {
+      const int total = batch.count;
+      batch.count = lanes;
       max_overlap = std::max(max_overlap, evaluate_batch(batch, state, dt, inv_dt, rolling_model, nt_types == 1));
-      for (int q = 0; q < batch.count; ++q) {
+      for (int q = 0; q < lanes; ++q) {
         const std::size_t i = batch.slot_i[q], j = batch.slot_j[q];
         const double f[3] = {batch.fx[q], batch.fy[q], batch.fz[q]};
         const double ti[3] = {batch.tix[q], batch.tiy[q], batch.tiz[q]}, tj[3] = {batch.tjx[q], batch.tjy[q], batch.tjz[q]};
@@ -420,8 +424,8 @@ void Engine::compute_forces(double dt) {
         h[0] = batch.hx[q], h[1] = batch.hy[q], h[2] = batch.hz[q];
         if (epsd) h[3] = batch.mrx[q], h[4] = batch.mry[q], h[5] = batch.mrz[q];
       }
-      contacts += batch.count;
-      batch.count = 0;
+      contacts += lanes;
+      batch.carry_over(lanes, total);
     };
     // the wall batch: its contacts evaluated, their forces added to the spheres (all in
     // this chunk) and their reactions, with the moment about the wall's point, to the
@@ -477,16 +481,17 @@ void Engine::compute_forces(double dt) {
       const double ri = radius[i];
       const auto ti = nt_types == 1 ? std::size_t{0} : static_cast<std::size_t>(type[i]);  // one type: not read
       const std::size_t pair_row = ti * nt_types;
-      // The row in pieces that fit the batch (one piece but for a sphere with more than
+      // The row in pieces of up to kSize pairs (one piece but for a sphere with more than
       // kSize neighbours), without branches: every entry is written at the batch's next
       // lane, which only a touching pair keeps (a branch on contact or not, about even in
       // a bed, was mispredicted about every other pair). The batch kernel reads the rest.
+      // Once the batch holds kSize contacts, those are evaluated and the rest carried
+      // over (it had fewer than kSize before the piece: at most 2 kSize - 1 after).
       // entry(m) gives the m-th pair's list entry and partner: the whole row's, or the
       // near list's.
       const auto test_pairs = [&](std::size_t m0, std::size_t m1, auto entry) __attribute__((always_inline)) {
         for (; m0 < m1; m0 += PairBatch::kSize) {
           const std::size_t m_end = std::min(m1, m0 + PairBatch::kSize);
-          if (batch.count + static_cast<int>(m_end - m0) > PairBatch::kSize) flush();
           int q = batch.count, n_lost = 0;
           for (std::size_t m = m0; m < m_end; ++m) {
             const auto [k, j] = entry(m);
@@ -517,6 +522,7 @@ void Engine::compute_forces(double dt) {
             std::fill(h, h + history_stride, 0.0);
           }
           batch.count = q;
+          if (q >= PairBatch::kSize) flush(PairBatch::kSize);
         }
       };
       if (read_near) {  // the springs and flags at the pair's place m in the near list
@@ -533,7 +539,7 @@ void Engine::compute_forces(double dt) {
         if (make_near) near.count[hi - 1 - i] = static_cast<std::uint32_t>(near_end - near_row);
       }
     }
-    flush();  // the last contacts of the chunk
+    flush(batch.count);  // the last contacts of the chunk
     // The walls, after the pairs and upwards (the springs, wall by wall, are then read
     // in the order the hardware's prefetchers follow), for the spheres that may touch
     // one (find_wall_candidates lists them): each contact's geometry here, its
