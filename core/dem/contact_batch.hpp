@@ -54,7 +54,7 @@ struct PairBatch {
   alignas(64) double rx[kCapacity], ry[kCapacity], rz[kCapacity];  ///< x_i - x_j (nearest image)
   alignas(64) double ri[kCapacity], rj[kCapacity];                 ///< radii
   alignas(64) std::size_t slot_i[kCapacity], slot_j[kCapacity];
-  alignas(64) std::size_t entry[kCapacity];  ///< the contact's neighbour-list entry (its springs)
+  alignas(64) std::size_t entry[kCapacity];  ///< where its springs are: its near-list place, or its list entry
   alignas(64) std::size_t pair[kCapacity];   ///< index of the pair's constants
   // the spheres' motion records, transposed: value c of lane b's i and j
   alignas(64) double motion_i[motion::kValues][kSize], motion_j[motion::kValues][kSize];

@@ -171,13 +171,20 @@ void Engine::sync_near_springs() const {
   near_springs_live_ = false;
 }
 
-void Engine::sync_wall_springs() const {
-  if (!wall_springs_live_) return;
+template <class F>
+void Engine::for_each_wall_spring(F&& f) const {
   for (std::size_t r = 0; r < wall_rows_.size(); ++r) {
     std::size_t s = wall_row_start_[r];
     for (std::uint32_t bits = wall_row_bits_[r]; bits != 0; bits &= bits - 1, ++s)
-      std::copy_n(&wall_springs_[kHistory * s], kHistory, &wall_history_[static_cast<std::size_t>(__builtin_ctz(bits))][kHistory * wall_rows_[r]]);
+      f(static_cast<std::size_t>(__builtin_ctz(bits)), std::size_t{wall_rows_[r]}, s);
   }
+}
+
+void Engine::sync_wall_springs() const {
+  if (!wall_springs_live_) return;
+  for_each_wall_spring([&](std::size_t w, std::size_t i, std::size_t s) {
+    std::copy_n(&wall_springs_[kHistory * s], kHistory, &wall_history_[w][kHistory * i]);
+  });
   wall_springs_live_ = false;
 }
 
@@ -256,11 +263,9 @@ void Engine::find_wall_candidates() {
       wall_row_start_.push_back(wall_row_start_.back() + static_cast<std::uint32_t>(__builtin_popcount(bits)));
     }
     wall_springs_.resize(kHistory * std::size_t{wall_row_start_.back()});
-    for (std::size_t r = 0; r < wall_rows_.size(); ++r) {
-      std::size_t s = wall_row_start_[r];
-      for (std::uint32_t bits = wall_row_bits_[r]; bits != 0; bits &= bits - 1, ++s)
-        std::copy_n(&wall_history_[static_cast<std::size_t>(__builtin_ctz(bits))][kHistory * wall_rows_[r]], kHistory, &wall_springs_[kHistory * s]);
-    }
+    for_each_wall_spring([&](std::size_t w, std::size_t i, std::size_t s) {
+      std::copy_n(&wall_history_[w][kHistory * i], kHistory, &wall_springs_[kHistory * s]);
+    });
     wall_springs_live_ = true;
   };
   if (xb.size() != 3 * n) {  // not built for these particles: every wall, every sphere
@@ -487,8 +492,8 @@ void Engine::compute_forces(double dt) {
       // a bed, was mispredicted about every other pair). The batch kernel reads the rest.
       // Once the batch holds kSize contacts, those are evaluated and the rest carried
       // over (it had fewer than kSize before the piece: at most 2 kSize - 1 after).
-      // entry(m) gives the m-th pair's list entry and partner: the whole row's, or the
-      // near list's.
+      // entry(m) gives the m-th pair's springs' place (springs, holds) and partner: its
+      // list entry in the whole row, or its place in the near list.
       const auto test_pairs = [&](std::size_t m0, std::size_t m1, auto entry) __attribute__((always_inline)) {
         for (; m0 < m1; m0 += PairBatch::kSize) {
           const std::size_t m_end = std::min(m1, m0 + PairBatch::kSize);
@@ -540,17 +545,17 @@ void Engine::compute_forces(double dt) {
       }
     }
     flush(batch.count);  // the last contacts of the chunk
-    // The walls, after the pairs and upwards (the springs, wall by wall, are then read
-    // in the order the hardware's prefetchers follow), for the spheres that may touch
-    // one (find_wall_candidates lists them): each contact's geometry here, its
-    // forces in the wall batch (flush_walls). Not in the rows above: the spheres' sums
+    // The walls, after the pairs and upwards (their springs, in wall_springs_, are kept
+    // in this order), for the spheres that may touch one (find_wall_candidates lists
+    // them): each contact's geometry here, its forces in the wall batch (flush_walls). Not in the rows above: the spheres' sums
     // then take the walls' share at a point that depends on when the pairs' batch
     // filled, which differs with and without the near lists.
     // (a wall row's walls are those it had at find_wall_candidates: its contacts since
     // are among them, and a contact lost since is checked in vain)
-    const auto rows_lo = std::lower_bound(wall_rows_.begin(), wall_rows_.end(), lo);
-    const auto rows_hi = std::lower_bound(rows_lo, wall_rows_.end(), hi);
-    for (auto r = static_cast<std::size_t>(rows_lo - wall_rows_.begin()); r < static_cast<std::size_t>(rows_hi - wall_rows_.begin()); ++r) {
+    const auto first_row = std::lower_bound(wall_rows_.begin(), wall_rows_.end(), lo);
+    const auto r_lo = static_cast<std::size_t>(first_row - wall_rows_.begin());
+    const auto r_hi = static_cast<std::size_t>(std::lower_bound(first_row, wall_rows_.end(), hi) - wall_rows_.begin());
+    for (std::size_t r = r_lo; r < r_hi; ++r) {
       const std::size_t i = wall_rows_[r];
       std::uint32_t mask = wall_mask_[i];
       const std::uint32_t wall_bits = wall_row_bits_[r];

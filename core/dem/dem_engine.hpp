@@ -153,6 +153,10 @@ class Engine {
   void sync_near_springs() const;
   /// The same for the walls: wall_springs_ back into wall_history_.
   void sync_wall_springs() const;
+  /// f(wall, slot, s) for each wall of each wall row, in the loop's order: its springs
+  /// are wall_history_[wall] at the slot and wall_springs_ at place s.
+  template <class F>
+  void for_each_wall_spring(F&& f) const;
   void rebuild();
   /// Per particle, the walls within reach until the next rebuild.
   void find_wall_candidates();
