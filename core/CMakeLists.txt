@@ -53,6 +53,7 @@ add_library(demvof_core STATIC
   dem/distance_field.cpp
   dem/basset_history.cpp
   dem/dem_engine.cpp
+  dem/near_pair_walk.cpp
   dem/insertion.cpp
   dem/dem_module.cpp
 )
@@ -67,4 +68,7 @@ target_compile_definitions(demvof_core PUBLIC ${HDF5_DEFINITIONS})
 # and its masked divisions may be evaluated for every lane (nothing here reads errno or
 # the floating-point exception flags).
 set_source_files_properties(dem/dem_engine.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+# The near lists' walk computes the pairs' separations and distances as the force loop
+# does, to the last bit, in vectors or not: no multiply and add fused into one rounding.
+set_source_files_properties(dem/near_pair_walk.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 set_target_properties(demvof_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -12,6 +12,7 @@ add_executable(demvof_tests
   test_geometry.cpp
   test_dem_contact.cpp
   test_dem_module.cpp
+  test_dem_near_walk.cpp
   test_pressure_solver.cpp
   test_curvature.cpp
   test_prosperetti.cpp

@@ -392,13 +392,16 @@ void Engine::compute_forces(double dt) {
     const bool read_near = near_on && !make_near;
     if (make_near) {
       near.lo = lo, near.hi = hi;
-      near.count.assign(hi - lo, 0);
       near.entries.resize(rows.offsets[hi] - rows.offsets[lo]);
+      near.slot.resize(near.entries.size());
     }
-    NearEntry* const near_entries = near.entries.data();
+    NearPair* const near_entries = near.entries.data();
+    std::uint32_t* const near_slots = near.slot.data();
     std::size_t near_end = 0;  // the pairs so far, in the loop's order
     // where the pairs' springs and flags are: read from the near list, at the pair's
-    // place in it (in the loop's order), else at its list entry
+    // place in it (in the loop's order), else at its list entry. A pass that reads the
+    // near list walks it as one stream (walk_near_pairs); the others walk the list's
+    // whole rows here.
     double* const springs = read_near ? near.springs.data() : rows.history;
     unsigned char* const holds = read_near ? near.holds.data() : rows.holds;
     // where the batch kernels read the spheres and the pair constants
@@ -477,11 +480,27 @@ void Engine::compute_forces(double dt) {
       __builtin_prefetch(rows.history + history_stride * b + 8, 1);
       __builtin_prefetch(rows.holds + b, 1);
     };
-    for (std::size_t i = hi; i-- > lo;) {
-      if (!read_near && fetch_ahead && i >= lo + kListAhead) prefetch_list(i - kListAhead);
-      // (the mass from the motion record, whose line the kernel reads anyway)
-      const double gravity_mass = state.motion[motion::kStride * i + motion::kRecordMass];
-      for (int q = 0; q < 3; ++q) force[3 * i + q] = gravity_mass * gravity[q], torque[3 * i + q] = 0.0;
+    // what the walk over the near list reads and writes; its start_row starts a row's
+    // sums in both walks (the mass from the motion record, whose line the kernel reads)
+    NearWalk walk;
+    walk.pairs = near_entries, walk.slot = near_slots, walk.size = read_near ? near.size : 0;
+    walk.springs = springs, walk.holds = holds, walk.stride = history_stride;
+    walk.x = x, walk.radius = radius, walk.type = type, walk.types = nt_types, walk.motion = state.motion;
+    walk.periodic = periodic, walk.box = box;
+    walk.force = force, walk.torque = torque;
+    for (int e = 0; e < 3; ++e) walk.gravity[e] = gravity[e];
+    if (read_near) {
+      std::size_t next_row = hi;
+      for (std::size_t m = 0; m < walk.size;) {
+        m = walk_near_pairs(walk, m, next_row, batch);
+        if (batch.count >= PairBatch::kSize) flush(PairBatch::kSize);
+      }
+      while (next_row > lo) walk.start_row(--next_row);  // the rows below the last near pair
+    }
+    // the whole rows, downwards (none in a pass that read the near list above)
+    for (std::size_t i = read_near ? lo : hi; i-- > lo;) {
+      if (fetch_ahead && i >= lo + kListAhead) prefetch_list(i - kListAhead);
+      walk.start_row(i);
       const Vec3 xi = load(p_.x, i);
       const double ri = radius[i];
       const auto ti = nt_types == 1 ? std::size_t{0} : static_cast<std::size_t>(type[i]);  // one type: not read
@@ -492,56 +511,40 @@ void Engine::compute_forces(double dt) {
       // a bed, was mispredicted about every other pair). The batch kernel reads the rest.
       // Once the batch holds kSize contacts, those are evaluated and the rest carried
       // over (it had fewer than kSize before the piece: at most 2 kSize - 1 after).
-      // entry(m) gives the m-th pair's springs' place (springs, holds) and partner: its
-      // list entry in the whole row, or its place in the near list.
-      const auto test_pairs = [&](std::size_t m0, std::size_t m1, auto entry) __attribute__((always_inline)) {
-        for (; m0 < m1; m0 += PairBatch::kSize) {
-          const std::size_t m_end = std::min(m1, m0 + PairBatch::kSize);
-          int q = batch.count, n_lost = 0;
-          for (std::size_t m = m0; m < m_end; ++m) {
-            const auto [k, j] = entry(m);
-            double r[3] = {xi[0] - x[3 * j], xi[1] - x[3 * j + 1], xi[2] - x[3 * j + 2]};
-            if (periodic) box.nearest_image(r);
-            const double rj = radius[j], rs = ri + rj;
-            const double d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-            const bool touching = d2 < rs * rs;
-            batch.rx[q] = r[0], batch.ry[q] = r[1], batch.rz[q] = r[2], batch.ri[q] = ri, batch.rj[q] = rj;
-            batch.slot_i[q] = i, batch.slot_j[q] = j, batch.entry[q] = k;
-            const double* h = springs + history_stride * k;
-            batch.hx[q] = h[0], batch.hy[q] = h[1], batch.hz[q] = h[2];
-            if (epsd) batch.mrx[q] = h[3], batch.mry[q] = h[4], batch.mrz[q] = h[5];
-            batch.pair[q] = nt_types == 1 ? 0 : pair_row + static_cast<std::size_t>(type[j]);
-            // a contact lost since the last step: its springs relax (below)
-            const bool held = holds[k] != 0;
-            lost[n_lost] = k;
-            n_lost += (!touching) & held;
-            if (held != touching) holds[k] = touching;  // rare: the list stays clean
-            q += touching;
-            if (make_near) {  // a pair that may touch before the near list expires
-              near_entries[near_end] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(j)};
-              near_end += d2 < (rs + near_margin) * (rs + near_margin);
-            }
+      for (std::size_t k0 = rows.offsets[i], k1 = rows.offsets[i + 1]; k0 < k1; k0 += PairBatch::kSize) {
+        const std::size_t k_end = std::min(k1, k0 + PairBatch::kSize);
+        int q = batch.count, n_lost = 0;
+        for (std::size_t k = k0; k < k_end; ++k) {
+          const std::size_t j = rows.neighbors[k];
+          double r[3] = {xi[0] - x[3 * j], xi[1] - x[3 * j + 1], xi[2] - x[3 * j + 2]};
+          if (periodic) box.nearest_image(r);
+          const double rj = radius[j], rs = ri + rj;
+          const double d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+          const bool touching = d2 < rs * rs;
+          batch.rx[q] = r[0], batch.ry[q] = r[1], batch.rz[q] = r[2], batch.ri[q] = ri, batch.rj[q] = rj;
+          batch.slot_i[q] = i, batch.slot_j[q] = j, batch.entry[q] = k;
+          const double* h = springs + history_stride * k;
+          batch.hx[q] = h[0], batch.hy[q] = h[1], batch.hz[q] = h[2];
+          if (epsd) batch.mrx[q] = h[3], batch.mry[q] = h[4], batch.mrz[q] = h[5];
+          batch.pair[q] = nt_types == 1 ? 0 : pair_row + static_cast<std::size_t>(type[j]);
+          // a contact lost since the last step: its springs relax (below)
+          const bool held = holds[k] != 0;
+          lost[n_lost] = k;
+          n_lost += (!touching) & held;
+          if (held != touching) holds[k] = touching;  // rare: the list stays clean
+          q += touching;
+          if (make_near) {  // a pair that may touch before the near list expires
+            near_entries[near_end] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(j)};
+            near_slots[near_end] = static_cast<std::uint32_t>(i);
+            near_end += d2 < (rs + near_margin) * (rs + near_margin);
           }
-          for (int e = 0; e < n_lost; ++e) {
-            double* h = springs + history_stride * lost[e];
-            std::fill(h, h + history_stride, 0.0);
-          }
-          batch.count = q;
-          if (q >= PairBatch::kSize) flush(PairBatch::kSize);
         }
-      };
-      if (read_near) {  // the springs and flags at the pair's place m in the near list
-        const std::size_t m0 = near_end;
-        near_end += near.count[hi - 1 - i];
-        test_pairs(m0, near_end, [&](std::size_t m) __attribute__((always_inline)) {
-          return std::pair<std::size_t, std::size_t>(m, near_entries[m].partner);
-        });
-      } else {
-        const std::size_t near_row = near_end;
-        test_pairs(rows.offsets[i], rows.offsets[i + 1], [&](std::size_t k) __attribute__((always_inline)) {
-          return std::pair<std::size_t, std::size_t>(k, rows.neighbors[k]);
-        });
-        if (make_near) near.count[hi - 1 - i] = static_cast<std::uint32_t>(near_end - near_row);
+        for (int e = 0; e < n_lost; ++e) {
+          double* h = springs + history_stride * lost[e];
+          std::fill(h, h + history_stride, 0.0);
+        }
+        batch.count = q;
+        if (q >= PairBatch::kSize) flush(PairBatch::kSize);
       }
     }
     flush(batch.count);  // the last contacts of the chunk

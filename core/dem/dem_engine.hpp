@@ -12,6 +12,7 @@
 #include "dem/basset_history.hpp"
 #include "dem/contact_parameters.hpp"
 #include "dem/hertz_mindlin.hpp"
+#include "dem/near_pair_walk.hpp"
 #include "dem/neighbor_list.hpp"
 #include "dem/particles.hpp"
 #include "dem/walls.hpp"
@@ -220,9 +221,6 @@ class Engine {
   // until some sphere has moved half the margin: near_drift_, the sum over the steps of
   // the largest step of any sphere, bounds that. In the benchmark's settled bed 3.4 of a
   // sphere's 4.7 listed pairs are in them (3 % faster).
-  struct NearEntry {
-    std::uint32_t entry, partner;  ///< the pair's neighbour-list entry, and its partner
-  };
   // Each near pair keeps its springs and its contact flag here, in the loop's order, so
   // that the loop reads them as a stream: read through the pair's list entry, scattered
   // over the list's history, they were the loop's most waited-for loads. They are the
@@ -230,8 +228,8 @@ class Engine {
   // back into the list (before the list is rebuilt, read whole or saved).
   struct NearRows {
     std::size_t lo = 0, hi = 0, size = 0;  ///< the chunk it was made for; its pairs
-    std::vector<std::uint32_t> count;      ///< per row of the chunk, from its last row down
-    std::vector<NearEntry> entries;
+    std::vector<NearPair> entries;         ///< per pair: its list entry and partner
+    std::vector<std::uint32_t> slot;       ///< per pair: its row's sphere (descending)
     std::vector<double> springs;           ///< per pair: the list's history_stride() values
     std::vector<unsigned char> holds;      ///< per pair: the list's holds flag
   };

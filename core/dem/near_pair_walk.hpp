@@ -1,0 +1,71 @@
+#pragma once
+// The force loop's walk over a near list (Engine::near_, theory 5.6): of its pairs, in
+// the loop's order, those that touch go into the pair batch (contact_batch.hpp) with
+// their springs; a contact lost since the last step has its springs relaxed and its flag
+// cleared. The rows' sums (gravity, no torque) are started as the walk reaches them.
+//
+// The walk reads the list as one stream, eight pairs at a time, not row by row: a row
+// of a settled bed has 3.4 near pairs, too few for a vector, and the walk row by row
+// was scalar, a third of the force loop's samples, mostly waiting on its own copies into
+// the batch. With AVX-512 the eight pairs' positions and radii are gathered, tested at
+// once and the touching ones packed into the batch (vcompress); elsewhere a scalar walk
+// does the same. Both give the batch the same contacts with the same values, bit for
+// bit (the file is compiled without contraction into FMA, so that the separations and
+// distances are the scalar loop's to the last bit).
+#include <cstddef>
+#include <cstdint>
+
+#include "dem/contact_batch.hpp"
+#include "dem/periodic_box.hpp"
+
+namespace demvof::dem {
+
+/// A near list's pair: its neighbour-list entry (where its springs go back) and its
+/// partner, the higher slot j of the pair (i, j). 8 bytes, read as one 64-bit lane.
+struct NearPair {
+  std::uint32_t entry, partner;
+};
+static_assert(sizeof(NearPair) == 8);
+
+/// What the walk reads and writes (raw pointers into the engine's arrays).
+struct NearWalk {
+  // the near list: per pair its partner, the row's sphere i (slots descend along the
+  // list), its springs (`stride` values: the tangential spring, and the rolling one with
+  // EPSD) and its contact flag
+  const NearPair* pairs = nullptr;
+  const std::uint32_t* slot = nullptr;
+  double* springs = nullptr;
+  unsigned char* holds = nullptr;
+  std::size_t size = 0, stride = 3;
+  // the spheres
+  const double* x = nullptr;       ///< 3 per slot
+  const double* radius = nullptr;
+  const double* type = nullptr;    ///< read only with more than one type
+  std::size_t types = 1;
+  const double* motion = nullptr;  ///< the motion records (the mass for gravity)
+  bool periodic = false;
+  PeriodicBox box;
+  // the sums the rows start: force m g and no torque, 3 per slot
+  double* force = nullptr;
+  double* torque = nullptr;
+  double gravity[3] = {0.0, 0.0, 0.0};
+
+  /// Start the sums of row i (before anything adds to them: a pair's reaction goes to
+  /// its higher slot, whose row has then started).
+  void start_row(std::size_t i) const {
+    const double mass = motion[motion::kStride * i + motion::kRecordMass];
+    for (int q = 0; q < 3; ++q) force[3 * i + q] = mass * gravity[q], torque[3 * i + q] = 0.0;
+  }
+};
+
+/// Walk the pairs from m on into the batch until it holds PairBatch::kSize contacts or
+/// more (at most kSize + 7) or the list ends; returns where it stopped. next_row: the
+/// lowest row whose sums have started; the walk starts each row down to the last pair's
+/// it tested (the caller starts those below the list's last pair).
+std::size_t walk_near_pairs(const NearWalk& w, std::size_t m, std::size_t& next_row, PairBatch& batch);
+/// The scalar walk, wherever the vectors are (tests hold the two together).
+std::size_t walk_near_pairs_scalar(const NearWalk& w, std::size_t m, std::size_t& next_row, PairBatch& batch);
+/// Whether walk_near_pairs uses the vector walk on this machine (AVX-512 F, DQ, BW, VL).
+bool vector_near_walk();
+
+}  // namespace demvof::dem
