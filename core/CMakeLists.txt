@@ -53,7 +53,9 @@ add_library(demvof_core STATIC
   dem/distance_field.cpp
   dem/basset_history.cpp
   dem/dem_engine.cpp
+  dem/cpu_features.cpp
   dem/near_pair_walk.cpp
+  dem/contact_kernel_avx512.cpp
   dem/insertion.cpp
   dem/dem_module.cpp
 )
@@ -71,4 +73,11 @@ set_source_files_properties(dem/dem_engine.cpp PROPERTIES COMPILE_OPTIONS "-fno-
 # The near lists' walk computes the pairs' separations and distances as the force loop
 # does, to the last bit, in vectors or not: no multiply and add fused into one rounding.
 set_source_files_properties(dem/near_pair_walk.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# The pairs' kernel in AVX-512 vectors: this file alone is compiled for AVX-512 (its
+# instantiations are internal to it), and the engine calls it only where the processor
+# runs it. Elsewhere (not x86-64) it compiles to a stub that is never called.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  set_source_files_properties(dem/contact_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS
+    "-march=x86-64-v4;-fno-math-errno;-fno-trapping-math")
+endif()
 set_target_properties(demvof_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

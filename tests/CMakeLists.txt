@@ -40,6 +40,12 @@ endif()
 # would then steal each other's cores (measured 5x slower); passive waiting sleeps.
 set(DEMVOF_TEST_ENV "OMP_WAIT_POLICY=PASSIVE")
 gtest_discover_tests(demvof_tests PROPERTIES LABELS unit ENVIRONMENT "${DEMVOF_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+# The DEM engine's tests again with the portable kernels: where the processor has AVX-512
+# the runs above take the AVX-512 near-list walk and contact kernel (cpu_features.hpp).
+add_test(NAME dem_portable_kernels
+         COMMAND demvof_tests --gtest_filter=DemContact.*:DemNeighbors.*:DemPeriodic.*:DemTypes.*:DemModule.*)
+set_tests_properties(dem_portable_kernels PROPERTIES LABELS unit TIMEOUT 600
+                     ENVIRONMENT "${DEMVOF_TEST_ENV};DEMVOF_NO_AVX512=1")
 
 # Channel profiles for docs/validation.md section 9 (scripts/validation/turbulence_validation.py)
 add_executable(demvof_turbulence_report validation/turbulence_report.cpp)

@@ -12,6 +12,7 @@
 #include <random>
 
 #include "dem/contact_batch.hpp"
+#include "dem/contact_kernel_avx512.hpp"
 #include "dem/dem_engine.hpp"
 #include "dem/insertion.hpp"
 
@@ -241,7 +242,8 @@ TEST(DemContact, EnergyIsConservedWithoutDissipation) {
   // the batched contact kernel alike): 0.6-1.8e-3 at 0.1 T_R, 0.7-1.8e-4 at 0.05 T_R
   // (this seed once gave 9.2e-5, and 1.2e-4 after the kernel's rounding changed), and
   // 0.4-2.2e-5 at 0.025 T_R, the step at which 1e-4 holds for every seed. With the
-  // kernel's shared reciprocals (2026-12-16) this seed gives 5.3e-4, 1.6e-4 and 2.0e-5.
+  // kernel's shared reciprocals (2026-12-16) this seed gives 5.3e-4, 1.6e-4 and 2.0e-5;
+  // with the AVX-512 kernel's roots by Newton's method 5.4e-4, 2.0e-4 and 2.2e-5.
   long collisions = 0, collisions_mid = 0, collisions_coarse = 0;
   const double fine = energy_drift(0.025, collisions);
   const double mid = energy_drift(0.05, collisions_mid);
@@ -565,7 +567,9 @@ namespace {
 // history must agree to rounding. Contact q joins spheres 2q and 2q + 1 and reads list
 // entry q; with two pair types every other contact has the second set of constants (the
 // kernel gathers them), with one they all have the first (held in registers).
-template <RollingModel Model, bool OneType>
+// Explicit: the kernel in AVX-512 vectors (one type), its roots and reciprocals from
+// Newton's method.
+template <RollingModel Model, bool OneType, bool Explicit = false>
 void compare_batch_with_scalar(std::uint64_t seed, int count) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
@@ -631,7 +635,9 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
   SphereState state;
   state.v = v.data(), state.w = w.data(), state.motion = records.data();
   state.constants = constants.data();
-  const double overlap_ratio = hertz_mindlin_batch<Model, OneType>(b, state, dt, 1.0 / dt);
+  static_assert(OneType || !Explicit);
+  const double overlap_ratio = Explicit ? hertz_mindlin_batch_avx512(b, state, dt, 1.0 / dt, Model)
+                                        : hertz_mindlin_batch<Model, OneType>(b, state, dt, 1.0 / dt);
   double largest = 0.0;
   for (int q = 0; q < count; ++q) {
     const PairConstants& c = constants[b.pair[q]];
@@ -752,6 +758,16 @@ TEST(DemContact, TheBatchedKernelAgreesWithTheScalarOne) {
       compare_batch_with_scalar<RollingModel::none, false>(seed, count);
       compare_batch_with_scalar<RollingModel::cdt, false>(seed, count);
       compare_batch_with_scalar<RollingModel::epsd, false>(seed, count);
+    }
+}
+
+TEST(DemContact, TheAvx512KernelAgreesWithTheScalarOne) {
+  if (!has_avx512()) GTEST_SKIP() << "no AVX-512 here";
+  for (int count : {PairBatch::kSize, PairBatch::kSize - 3})
+    for (std::uint64_t seed : {1, 2, 3, 4, 5, 6}) {
+      compare_batch_with_scalar<RollingModel::none, true, true>(seed, count);
+      compare_batch_with_scalar<RollingModel::cdt, true, true>(seed, count);
+      compare_batch_with_scalar<RollingModel::epsd, true, true>(seed, count);
     }
 }
 

@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "dem/cpu_features.hpp"
 #include "dem/near_pair_walk.hpp"
 
 using namespace demvof;
@@ -21,7 +22,7 @@ namespace {
 // about half the listed pairs touch; flags set at random, so contacts are made and lost.
 struct Scene {
   std::vector<double> x, radius, type, motion, force, torque, springs;
-  std::vector<NearPair> pairs;
+  std::vector<std::uint32_t> partner;
   std::vector<std::uint32_t> slot;
   std::vector<unsigned char> holds;
   NearWalk walk;
@@ -51,14 +52,14 @@ struct Scene {
           d2 += r * r;
         }
         if (d2 > (1.25 * spacing) * (1.25 * spacing) || u(rng) < 0.2) continue;
-        pairs.push_back({static_cast<std::uint32_t>(7 * pairs.size()), static_cast<std::uint32_t>(j)});
+        partner.push_back(static_cast<std::uint32_t>(j));
         slot.push_back(static_cast<std::uint32_t>(i));
         const bool held = u(rng) < 0.5;
         holds.push_back(held ? 1 : 0);
         for (std::size_t v = 0; v < stride; ++v) springs.push_back(held ? 1e-6 * (u(rng) - 0.5) : 0.0);
       }
-    walk.pairs = pairs.data(), walk.slot = slot.data(), walk.springs = springs.data(), walk.holds = holds.data();
-    walk.size = pairs.size(), walk.stride = stride;
+    walk.partner = partner.data(), walk.slot = slot.data(), walk.springs = springs.data(), walk.holds = holds.data();
+    walk.size = partner.size(), walk.stride = stride;
     walk.x = x.data(), walk.radius = radius.data(), walk.type = type.data(), walk.types = types;
     walk.motion = motion.data(), walk.force = force.data(), walk.torque = torque.data();
     walk.gravity[2] = -9.81;
@@ -98,7 +99,7 @@ std::vector<double> batches(Scene& s, Walk walk, std::size_t& touching) {
 }
 
 void expect_same_walks(std::size_t stride, std::size_t types, bool periodic) {
-  if (!vector_near_walk()) GTEST_SKIP() << "no AVX-512 here: the scalar walk is the only one";
+  if (!has_avx512()) GTEST_SKIP() << "no AVX-512 here: the scalar walk is the only one";
   Scene scalar(stride, types, periodic), vector(stride, types, periodic);
   std::size_t touching_scalar = 0, touching_vector = 0;
   const auto a = batches(scalar, walk_near_pairs_scalar, touching_scalar);

@@ -116,112 +116,220 @@ struct PairBatch {
   transpose(r1, motion::kRecord + 4, 4);
 }
 
-/// One contact's geometry and relative motion, as the contact law takes them: a lane of
-/// a batch (sphere-sphere or sphere-wall), the same quantities as ContactGeometry's.
-struct LawInput {
-  double nx, ny, nz;                 ///< unit normal, from the partner to i
-  double overlap, r_eff, m_eff, i_eff;
-  double vx, vy, vz;                 ///< i's contact point relative to the partner's (half step)
-  double ex, ey, ez;                 ///< the same at the step's end, predicted (theory D-6a)
-  double wx, wy, wz;                 ///< i's angular velocity relative to the partner's
-  double hx, hy, hz;                 ///< the tangential spring as stored
-  double hn, keep;                   ///< its normal part, and the factor that keeps its length once turned
-  double mx, my, mz;                 ///< the rolling spring as stored (EPSD)
-};
-/// The force on i, the springs, n x F_t (i takes -R_i of it, a sphere partner -R_j) and
-/// the rolling torque on i (a sphere partner takes its negative).
-struct LawResult {
-  double fx, fy, fz, hx, hy, hz, mrx, mry, mrz, cx, cy, cz, tx, ty, tz;
+/// The arithmetic the contact law and the pairs' kernel are written in: here one lane (a
+/// double) of a loop the compiler vectorises; contact_kernel_avx512.cpp has eight lanes
+/// of an AVX-512 vector, with the square roots and reciprocals from the processor's
+/// estimates refined by Newton's method instead of the divider.
+struct LaneMath {
+  using V = double;
+  using M = bool;
+  static constexpr int kLanes = 1;
+  static V splat(double x) { return x; }
+  static V load(const double* a) { return *a; }
+  static void store(double* a, V v) { *a = v; }
+  static V sqrt(V x) { return std::sqrt(x); }
+  static V recip(V x) { return 1.0 / x; }
+  static V max(V a, V b) { return std::max(a, b); }
+  static V min(V a, V b) { return std::min(a, b); }
+  static V select(M m, V a, V b) { return m ? a : b; }
+  static M both(M a, M b) { return a & b; }
+  static M is_not(M a) { return !a; }
 };
 
+/// One contact's geometry and relative motion, as the contact law takes them: a lane of
+/// a batch (sphere-sphere or sphere-wall), the same quantities as ContactGeometry's.
+template <class V>
+struct LawInputOf {
+  V nx, ny, nz;                 ///< unit normal, from the partner to i
+  V overlap, r_eff, m_eff, i_eff;
+  V vx, vy, vz;                 ///< i's contact point relative to the partner's (half step)
+  V ex, ey, ez;                 ///< the same at the step's end, predicted (theory D-6a)
+  V wx, wy, wz;                 ///< i's angular velocity relative to the partner's
+  V hx, hy, hz;                 ///< the tangential spring as stored
+  V hn, keep;                   ///< its normal part, and the factor that keeps its length once turned
+  V mx, my, mz;                 ///< the rolling spring as stored (EPSD)
+};
+using LawInput = LawInputOf<double>;
+/// The force on i, the springs, n x F_t (i takes -R_i of it, a sphere partner -R_j) and
+/// the rolling torque on i (a sphere partner takes its negative).
+template <class V>
+struct LawResultOf {
+  V fx, fy, fz, hx, hy, hz, mrx, mry, mrz, cx, cy, cz, tx, ty, tz;
+};
+using LawResult = LawResultOf<double>;
+
 /// The contact law of hertz_mindlin(), without branches, for one lane of a vectorised
-/// loop (inlined there): from the normal force on. Stage B's divisions share one
-/// reciprocal (the friction cap, the spring's hold and the rolling cap).
-template <RollingModel Model>
-[[gnu::always_inline]] inline LawResult contact_law(const PairConstants& c, const LawInput& in, double dt, double inv_dt) {
+/// loop (inlined there), or a vector of lanes: from the normal force on. Stage B's
+/// divisions share one reciprocal (the friction cap, the spring's hold and the rolling cap).
+template <RollingModel Model, class Math = LaneMath>
+[[gnu::always_inline]] inline LawResultOf<typename Math::V> contact_law(const PairConstants& c, const LawInputOf<typename Math::V>& in,
+                                                                        double dt, double inv_dt) {
+  using V = typename Math::V;
+  using M = typename Math::M;
   constexpr bool kRolling = Model != RollingModel::none;
-  const double nx = in.nx, ny = in.ny, nz = in.nz, overlap = in.overlap;
-  const double r_eff = in.r_eff, m_eff = in.m_eff, i_eff = in.i_eff;
-  const double vx = in.vx, vy = in.vy, vz = in.vz, ex = in.ex, ey = in.ey, ez = in.ez;
-  const double wx = in.wx, wy = in.wy, wz = in.wz, hn = in.hn, keep = in.keep;
-  double hx = in.hx, hy = in.hy, hz = in.hz, mx = in.mx, my = in.my, mz = in.mz;
-  LawResult out{};
+  const V zero = Math::splat(0.0), one = Math::splat(1.0);
+  const V nx = in.nx, ny = in.ny, nz = in.nz, overlap = in.overlap;
+  const V r_eff = in.r_eff, m_eff = in.m_eff, i_eff = in.i_eff;
+  const V vx = in.vx, vy = in.vy, vz = in.vz, ex = in.ex, ey = in.ey, ez = in.ez;
+  const V wx = in.wx, wy = in.wy, wz = in.wz, hn = in.hn, keep = in.keep;
+  V hx = in.hx, hy = in.hy, hz = in.hz, mx = in.mx, my = in.my, mz = in.mz;
+  LawResultOf<V> out{};
   // normal: Hertz spring and the restitution's dashpot, no tension
-  const double sqrt_rd = std::sqrt(r_eff * overlap);
-  const double fn_el = 4.0 / 3.0 * c.e_eff * sqrt_rd * overlap;
-  const double sn = 2.0 * c.e_eff * sqrt_rd;
-  const double vn = vx * nx + vy * ny + vz * nz, vn_end = ex * nx + ey * ny + ez * nz;
-  const double cn = c.gamma * std::sqrt(sn * m_eff);
-  const double fn = std::max(0.0, fn_el - cn * vn_end);
+  const V sqrt_rd = Math::sqrt(r_eff * overlap);
+  const V fn_el = 4.0 / 3.0 * c.e_eff * sqrt_rd * overlap;
+  const V sn = 2.0 * c.e_eff * sqrt_rd;
+  const V vn = vx * nx + vy * ny + vz * nz, vn_end = ex * nx + ey * ny + ez * nz;
+  const V cn = c.gamma * Math::sqrt(sn * m_eff);
+  const V fn = Math::max(zero, fn_el - cn * vn_end);
 
   // tangential spring: in the tangent plane, its length kept, plus this step's slip
   hx -= hn * nx, hy -= hn * ny, hz -= hn * nz;
-  const double vtx = vx - vn * nx, vty = vy - vn * ny, vtz = vz - vn * nz;
-  const double etx = ex - vn_end * nx, ety = ey - vn_end * ny, etz = ez - vn_end * nz;
+  const V vtx = vx - vn * nx, vty = vy - vn * ny, vtz = vz - vn * nz;
+  const V etx = ex - vn_end * nx, ety = ey - vn_end * ny, etz = ez - vn_end * nz;
   hx = hx * keep + vtx * dt, hy = hy * keep + vty * dt, hz = hz * keep + vtz * dt;
-  const double st = 8.0 * c.g_eff * sqrt_rd;
-  const double ct = c.tangential_dashpot_ratio * cn;
-  double ftx = -st * hx - ct * etx, fty = -st * hy - ct * ety, ftz = -st * hz - ct * etz;
-  const double ft_max = c.friction * fn;
-  const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
-  const bool slide = ft2 > ft_max * ft_max;
+  const V st = 8.0 * c.g_eff * sqrt_rd;
+  const V ct = c.tangential_dashpot_ratio * cn;
+  V ftx = -st * hx - ct * etx, fty = -st * hy - ct * ety, ftz = -st * hz - ct * etz;
+  const V ft_max = c.friction * fn;
+  const V ft2 = ftx * ftx + fty * fty + ftz * ftz;
+  const M slide = ft2 > ft_max * ft_max;
 
   // rolling: the relative rotation in the tangent plane and the torque's limit
-  const double wn = wx * nx + wy * ny + wz * nz;
-  const double wrx = wx - wn * nx, wry = wy - wn * ny, wrz = wz - wn * nz;
-  const double m_max = c.rolling * r_eff * fn_el;
+  const V wn = wx * nx + wy * ny + wz * nz;
+  const V wrx = wx - wn * nx, wry = wy - wn * ny, wrz = wz - wn * nz;
+  const V m_max = c.rolling * r_eff * fn_el;
   // EPSD: the spring on the relative rotation, before its cap
-  double kr = 0.0;
+  V kr = zero;
   if constexpr (Model == RollingModel::epsd) {
-    const double mn = mx * nx + my * ny + mz * nz;
+    const V mn = mx * nx + my * ny + mz * nz;
     kr = 2.25 * sn * c.rolling * c.rolling * r_eff * r_eff;
     mx -= mn * nx, my -= mn * ny, mz -= mn * nz;
     mx -= kr * dt * wrx, my -= kr * dt * wry, mz -= kr * dt * wrz;
   }
   // stage B: |F_t| (sliding), S_t (the held spring), |w_r| (CDT) or |M_r| (EPSD)
-  const double roll2 = Model == RollingModel::cdt ? wrx * wrx + wry * wry + wrz * wrz : mx * mx + my * my + mz * mz;
-  const double ft_abs = slide ? std::sqrt(ft2) : 1.0;
-  const double st_g = st > 0.0 ? st : 1.0;
-  const double roll_abs = kRolling && roll2 > 0.0 ? std::sqrt(roll2) : 1.0;
-  const double inv_b = 1.0 / (ft_abs * st_g * roll_abs);
-  const double scale = slide ? ft_max * (st_g * roll_abs) * inv_b : 1.0;
+  const V roll2 = Model == RollingModel::cdt ? wrx * wrx + wry * wry + wrz * wrz : mx * mx + my * my + mz * mz;
+  const V ft_abs = Math::select(slide, Math::sqrt(ft2), one);
+  const V st_g = Math::select(st > 0.0, st, one);
+  const V roll_abs = kRolling ? Math::select(roll2 > 0.0, Math::sqrt(roll2), one) : one;
+  const V inv_b = Math::recip(ft_abs * st_g * roll_abs);
+  const V scale = Math::select(slide, ft_max * (st_g * roll_abs) * inv_b, one);
   ftx *= scale, fty *= scale, ftz *= scale;
   // sliding: the spring holds what friction allows
-  const bool hold = slide & (st > 0.0);
-  const double inv_st = (ft_abs * roll_abs) * inv_b;
-  out.hx = hold ? -(ftx + ct * etx) * inv_st : hx;
-  out.hy = hold ? -(fty + ct * ety) * inv_st : hy;
-  out.hz = hold ? -(ftz + ct * etz) * inv_st : hz;
+  const M hold = Math::both(slide, st > 0.0);
+  const V inv_st = (ft_abs * roll_abs) * inv_b;
+  out.hx = Math::select(hold, -(ftx + ct * etx) * inv_st, hx);
+  out.hy = Math::select(hold, -(fty + ct * ety) * inv_st, hy);
+  out.hz = Math::select(hold, -(ftz + ct * etz) * inv_st, hz);
   out.fx = fn * nx + ftx, out.fy = fn * ny + fty, out.fz = fn * nz + ftz;
   // n x F_t: i takes -R_i of it, j -R_j (theory 5.3)
   out.cx = ny * ftz - nz * fty, out.cy = nz * ftx - nx * ftz, out.cz = nx * fty - ny * ftx;
 
   // rolling resistance about axes in the tangent plane
-  out.tx = 0.0, out.ty = 0.0, out.tz = 0.0;
+  out.tx = zero, out.ty = zero, out.tz = zero;
   if constexpr (Model == RollingModel::cdt) {
     // constant magnitude, opposing rolling; never more than stops it in one step
-    const double stop = i_eff * inv_dt;
-    const double k = stop * stop * roll2 <= m_max * m_max ? stop : m_max * (ft_abs * st_g) * inv_b;
+    const V stop = i_eff * inv_dt;
+    const V k = Math::select(stop * stop * roll2 <= m_max * m_max, stop, m_max * (ft_abs * st_g) * inv_b);
     out.tx = -k * wrx, out.ty = -k * wry, out.tz = -k * wrz;
   } else if constexpr (Model == RollingModel::epsd) {
     // capped at the limit, optional dashpot below it
-    const bool at_limit = roll2 > m_max * m_max;
-    const double cap = at_limit ? m_max * (ft_abs * st_g) * inv_b : 1.0;
+    const M at_limit = roll2 > m_max * m_max;
+    const V cap = Math::select(at_limit, m_max * (ft_abs * st_g) * inv_b, one);
     mx *= cap, my *= cap, mz *= cap;
     out.mrx = mx, out.mry = my, out.mrz = mz;
-    const bool damped = !at_limit & (c.rolling_damping > 0.0);
-    const double damp = damped ? c.rolling_damping * 2.0 * std::sqrt(i_eff * kr) : 0.0;
+    const V damp = c.rolling_damping > 0.0 ? Math::select(at_limit, zero, c.rolling_damping * 2.0 * Math::sqrt(i_eff * kr)) : zero;
     out.tx = mx - damp * wrx, out.ty = my - damp * wry, out.tz = mz - damp * wrz;
   }
   return out;
+}
+
+/// One vector of a pair batch's lanes (a single lane with LaneMath) from lane b: reads the
+/// inputs, writes the springs, the force and both torques; returns the overlap over the
+/// smaller diameter. sphere_i(c), sphere_j(c): value c (motion::kV ...) of the lanes'
+/// spheres i and j.
+template <RollingModel Model, class Math, class SphereI, class SphereJ>
+[[gnu::always_inline]] inline typename Math::V pair_lanes(PairBatch& p, const PairConstants& c, int b, double dt, double inv_dt,
+                                                         SphereI&& sphere_i, SphereJ&& sphere_j) {
+  using V = typename Math::V;
+  using M = typename Math::M;
+  constexpr bool kRolling = Model != RollingModel::none;
+  const V one = Math::splat(1.0);
+  const auto at = [b](const double* a) __attribute__((always_inline)) { return Math::load(a + b); };
+  // Square roots and divisions take the divider, several times the cost of a multiply
+  // and not pipelined: the divisions of one stage share one reciprocal of their
+  // product (stage A: the distance, the effective radius, mass and inertia, the
+  // spring's rotation, the overlap ratio; stage B: the friction cap, the spring's hold
+  // and the rolling cap), 8 divider operations a contact instead of 14.
+  const V rx = at(p.rx), ry = at(p.ry), rz = at(p.rz);
+  const V d2 = rx * rx + ry * ry + rz * rz;
+  const V d = Math::sqrt(d2);
+  const V ri = at(p.ri), rj = at(p.rj);
+  const V overlap = ri + rj - d;
+  using namespace motion;
+  const V mi = sphere_i(kMass), mj = sphere_j(kMass);
+  const V ii = kRolling ? sphere_i(kInertia) : one;
+  const V ij = kRolling ? sphere_j(kInertia) : one;
+  const V sr = ri + rj, sm = mi + mj, si = kRolling ? ii + ij : one;
+  // tangential spring, to be turned into the current tangent plane with its length
+  // kept: |h - (h.n) n|^2 d^2 = |h|^2 d^2 - (h.r)^2, known before n is
+  const V hx = at(p.hx), hy = at(p.hy), hz = at(p.hz);
+  const V hr = hx * rx + hy * ry + hz * rz;
+  const V len2 = hx * hx + hy * hy + hz * hz;
+  const V proj2_d2 = len2 * d2 - hr * hr;
+  // a spring shorter than 1e-80 m is not turned (the product below must not underflow)
+  const M turn = Math::both(hr != 0.0, proj2_d2 > 1e-160 * d2);
+  const V pd = Math::select(turn, proj2_d2, one);
+  // one reciprocal of the product of d, R_i + R_j, m_i + m_j, I_i + I_j, the spring's
+  // projection and the smaller diameter: each by the product of the others
+  const V dm = 2.0 * Math::min(ri, rj);
+  const V up_r = d * sr, up_m = up_r * sm, up_i = up_m * si, up_p = up_i * pd;  // products from the left
+  const V dn_p = pd * dm, dn_i = si * dn_p, dn_m = sm * dn_i, dn_r = sr * dn_m;  // from the right
+  const V inv_a = Math::recip(up_p * dm);
+  const V inv_d = inv_a * dn_r;
+  const V r_eff = ri * rj * (d * dn_m) * inv_a, m_eff = mi * mj * (up_r * dn_i) * inv_a;
+  const V i_eff = ii * ij * (up_m * dn_p) * inv_a;
+  const V keep = Math::select(turn, Math::sqrt(len2 * d2 * (up_i * dm) * inv_a), one);
+  const V overlap_ratio = overlap * up_p * inv_a;
+  const V nx = rx * inv_d, ny = ry * inv_d, nz = rz * inv_d;
+  const V wix = sphere_i(kW), wiy = sphere_i(kW + 1), wiz = sphere_i(kW + 2);
+  const V wjx = sphere_j(kW), wjy = sphere_j(kW + 1), wjz = sphere_j(kW + 2);
+  const V eix = wix + sphere_i(kDwEnd), eiy = wiy + sphere_i(kDwEnd + 1), eiz = wiz + sphere_i(kDwEnd + 2);
+  const V ejx = wjx + sphere_j(kDwEnd), ejy = wjy + sphere_j(kDwEnd + 1), ejz = wjz + sphere_j(kDwEnd + 2);
+  const V dvx = sphere_i(kV) - sphere_j(kV), dvy = sphere_i(kV + 1) - sphere_j(kV + 1), dvz = sphere_i(kV + 2) - sphere_j(kV + 2);
+  const V dex = dvx + sphere_i(kDvEnd) - sphere_j(kDvEnd), dey = dvy + sphere_i(kDvEnd + 1) - sphere_j(kDvEnd + 1);
+  const V dez = dvz + sphere_i(kDvEnd + 2) - sphere_j(kDvEnd + 2);
+  // contact-point velocity of i relative to j: dv + w_i x (-R_i n) - w_j x (R_j n)
+  const V vx = dvx - ri * (wiy * nz - wiz * ny) - rj * (wjy * nz - wjz * ny);
+  const V vy = dvy - ri * (wiz * nx - wix * nz) - rj * (wjz * nx - wjx * nz);
+  const V vz = dvz - ri * (wix * ny - wiy * nx) - rj * (wjx * ny - wjy * nx);
+  const V ex = dex - ri * (eiy * nz - eiz * ny) - rj * (ejy * nz - ejz * ny);
+  const V ey = dey - ri * (eiz * nx - eix * nz) - rj * (ejz * nx - ejx * nz);
+  const V ez = dez - ri * (eix * ny - eiy * nx) - rj * (ejx * ny - ejy * nx);
+
+  const V hn = hr * inv_d;
+  constexpr bool epsd = Model == RollingModel::epsd;
+  const V zero = Math::splat(0.0);
+  const LawInputOf<V> in{nx, ny, nz, overlap, r_eff, m_eff, i_eff, vx, vy, vz, ex, ey, ez,
+                         wix - wjx, wiy - wjy, wiz - wjz, hx, hy, hz, hn, keep,
+                         epsd ? at(p.mrx) : zero, epsd ? at(p.mry) : zero, epsd ? at(p.mrz) : zero};
+  const LawResultOf<V> out = contact_law<Model, Math>(c, in, dt, inv_dt);
+  Math::store(p.hx + b, out.hx), Math::store(p.hy + b, out.hy), Math::store(p.hz + b, out.hz);
+  if constexpr (epsd) Math::store(p.mrx + b, out.mrx), Math::store(p.mry + b, out.mry), Math::store(p.mrz + b, out.mrz);
+  Math::store(p.fx + b, out.fx), Math::store(p.fy + b, out.fy), Math::store(p.fz + b, out.fz);
+  Math::store(p.tix + b, out.tx - ri * out.cx), Math::store(p.tiy + b, out.ty - ri * out.cy);
+  Math::store(p.tiz + b, out.tz - ri * out.cz);
+  Math::store(p.tjx + b, -(rj * out.cx + out.tx)), Math::store(p.tjy + b, -(rj * out.cy + out.ty));
+  Math::store(p.tjz + b, -(rj * out.cz + out.tz));
+  return overlap_ratio;
 }
 
 /// Evaluate every contact of the batch (overlap > 0 for each: the caller filtered them);
 /// returns the largest overlap over the smaller diameter of the pair (0 for none).
 /// The lanes from count to the next multiple of kLanes are overwritten (padding).
 /// OneType: all pairs have the constants s.constants[0], held in registers rather than
-/// gathered contact by contact.
-template <RollingModel Model, bool OneType>
+/// gathered contact by contact. Math: LaneMath (a loop the compiler vectorises) or a
+/// vector of kLanes lanes (one type only).
+template <RollingModel Model, bool OneType, class Math = LaneMath>
 [[gnu::always_inline]] inline double hertz_mindlin_batch(PairBatch& p, const SphereState& s, double dt, double inv_dt) {
   if (p.count == 0) return 0.0;
   // The lanes up to the next multiple of 8 (the widest vector, AVX-512) get copies of the
@@ -235,83 +343,32 @@ template <RollingModel Model, bool OneType>
     p.hx[b] = p.hx[0], p.hy[b] = p.hy[0], p.hz[b] = p.hz[0];
     if constexpr (Model == RollingModel::epsd) p.mrx[b] = p.mrx[0], p.mry[b] = p.mry[0], p.mrz[b] = p.mrz[0];
   }
-  static_assert(PairBatch::kLanes % 4 == 0 && motion::kStride == 8);
-  for (int b = 0; b < count; b += 4) {
-    transpose_motion(s, p.slot_i, b, p.motion_i);
-    transpose_motion(s, p.slot_j, b, p.motion_j);
-  }
   const PairConstants first = s.constants[0];
-  double overlap_ratio = 0.0;
+  if constexpr (Math::kLanes == 1) {
+    static_assert(PairBatch::kLanes % 4 == 0 && motion::kStride == 8);
+    for (int b = 0; b < count; b += 4) {
+      transpose_motion(s, p.slot_i, b, p.motion_i);
+      transpose_motion(s, p.slot_j, b, p.motion_j);
+    }
+    double overlap_ratio = 0.0;
 #pragma omp simd reduction(max : overlap_ratio)
-  for (int b = 0; b < count; ++b) {
-    const PairConstants& c = OneType ? first : s.constants[p.pair[b]];
-    constexpr bool kRolling = Model != RollingModel::none;
-    // Square roots and divisions take the divider, several times the cost of a multiply
-    // and not pipelined: the divisions of one stage share one reciprocal of their
-    // product (stage A: the distance, the effective radius, mass and inertia, the
-    // spring's rotation, the overlap ratio; stage B: the friction cap, the spring's hold
-    // and the rolling cap), 8 divider operations a contact instead of 14 (measured the
-    // same speed: the divider is not what bounds this loop).
-    const double d2 = p.rx[b] * p.rx[b] + p.ry[b] * p.ry[b] + p.rz[b] * p.rz[b];
-    const double d = std::sqrt(d2);
-    const double ri = p.ri[b], rj = p.rj[b];
-    const double overlap = ri + rj - d;
-    using namespace motion;
-    const double mi = p.motion_i[kMass][b], mj = p.motion_j[kMass][b];
-    const double ii = kRolling ? p.motion_i[kInertia][b] : 1.0;
-    const double ij = kRolling ? p.motion_j[kInertia][b] : 1.0;
-    const double sr = ri + rj, sm = mi + mj, si = kRolling ? ii + ij : 1.0;
-    // tangential spring, to be turned into the current tangent plane with its length
-    // kept: |h - (h.n) n|^2 d^2 = |h|^2 d^2 - (h.r)^2, known before n is
-    const double hx = p.hx[b], hy = p.hy[b], hz = p.hz[b];
-    const double hr = hx * p.rx[b] + hy * p.ry[b] + hz * p.rz[b];
-    const double len2 = hx * hx + hy * hy + hz * hz;
-    const double proj2_d2 = len2 * d2 - hr * hr;
-    // a spring shorter than 1e-80 m is not turned (the product below must not underflow)
-    const bool turn = (hr != 0.0) & (proj2_d2 > 1e-160 * d2);
-    const double pd = turn ? proj2_d2 : 1.0;
-    // one reciprocal of the product of d, R_i + R_j, m_i + m_j, I_i + I_j, the spring's
-    // projection and the smaller diameter: each by the product of the others
-    const double dm = 2.0 * std::min(ri, rj);
-    const double up_r = d * sr, up_m = up_r * sm, up_i = up_m * si, up_p = up_i * pd;  // products from the left
-    const double dn_p = pd * dm, dn_i = si * dn_p, dn_m = sm * dn_i, dn_r = sr * dn_m;  // from the right
-    const double inv_a = 1.0 / (up_p * dm);
-    const double inv_d = inv_a * dn_r;
-    const double r_eff = ri * rj * (d * dn_m) * inv_a, m_eff = mi * mj * (up_r * dn_i) * inv_a;
-    const double i_eff = ii * ij * (up_m * dn_p) * inv_a;
-    const double keep = turn ? std::sqrt(len2 * d2 * (up_i * dm) * inv_a) : 1.0;
-    overlap_ratio = std::max(overlap_ratio, overlap * up_p * inv_a);
-    const double nx = p.rx[b] * inv_d, ny = p.ry[b] * inv_d, nz = p.rz[b] * inv_d;
-    const auto& ai = p.motion_i;  // [value][lane]
-    const auto& aj = p.motion_j;
-    const double wix = ai[kW][b], wiy = ai[kW + 1][b], wiz = ai[kW + 2][b];
-    const double wjx = aj[kW][b], wjy = aj[kW + 1][b], wjz = aj[kW + 2][b];
-    const double eix = wix + ai[kDwEnd][b], eiy = wiy + ai[kDwEnd + 1][b], eiz = wiz + ai[kDwEnd + 2][b];
-    const double ejx = wjx + aj[kDwEnd][b], ejy = wjy + aj[kDwEnd + 1][b], ejz = wjz + aj[kDwEnd + 2][b];
-    const double dvx = ai[kV][b] - aj[kV][b], dvy = ai[kV + 1][b] - aj[kV + 1][b], dvz = ai[kV + 2][b] - aj[kV + 2][b];
-    const double dex = dvx + ai[kDvEnd][b] - aj[kDvEnd][b], dey = dvy + ai[kDvEnd + 1][b] - aj[kDvEnd + 1][b];
-    const double dez = dvz + ai[kDvEnd + 2][b] - aj[kDvEnd + 2][b];
-    // contact-point velocity of i relative to j: dv + w_i x (-R_i n) - w_j x (R_j n)
-    const double vx = dvx - ri * (wiy * nz - wiz * ny) - rj * (wjy * nz - wjz * ny);
-    const double vy = dvy - ri * (wiz * nx - wix * nz) - rj * (wjz * nx - wjx * nz);
-    const double vz = dvz - ri * (wix * ny - wiy * nx) - rj * (wjx * ny - wjy * nx);
-    const double ex = dex - ri * (eiy * nz - eiz * ny) - rj * (ejy * nz - ejz * ny);
-    const double ey = dey - ri * (eiz * nx - eix * nz) - rj * (ejz * nx - ejx * nz);
-    const double ez = dez - ri * (eix * ny - eiy * nx) - rj * (ejx * ny - ejy * nx);
-
-    const double hn = hr * inv_d;
-    constexpr bool epsd = Model == RollingModel::epsd;
-    const LawInput in{nx, ny, nz, overlap, r_eff, m_eff, i_eff, vx, vy, vz, ex, ey, ez,
-                      wix - wjx, wiy - wjy, wiz - wjz, hx, hy, hz, hn, keep,
-                      epsd ? p.mrx[b] : 0.0, epsd ? p.mry[b] : 0.0, epsd ? p.mrz[b] : 0.0};
-    const LawResult out = contact_law<Model>(c, in, dt, inv_dt);
-    p.hx[b] = out.hx, p.hy[b] = out.hy, p.hz[b] = out.hz;
-    if constexpr (epsd) p.mrx[b] = out.mrx, p.mry[b] = out.mry, p.mrz[b] = out.mrz;
-    p.fx[b] = out.fx, p.fy[b] = out.fy, p.fz[b] = out.fz;
-    p.tix[b] = out.tx - ri * out.cx, p.tiy[b] = out.ty - ri * out.cy, p.tiz[b] = out.tz - ri * out.cz;
-    p.tjx[b] = -(rj * out.cx + out.tx), p.tjy[b] = -(rj * out.cy + out.ty), p.tjz[b] = -(rj * out.cz + out.tz);
+    for (int b = 0; b < count; ++b) {
+      const PairConstants& c = OneType ? first : s.constants[p.pair[b]];
+      const auto sphere_i = [&](std::size_t v) __attribute__((always_inline)) { return p.motion_i[v][b]; };
+      const auto sphere_j = [&](std::size_t v) __attribute__((always_inline)) { return p.motion_j[v][b]; };
+      overlap_ratio = std::max(overlap_ratio, pair_lanes<Model, Math>(p, c, b, dt, inv_dt, sphere_i, sphere_j));
+    }
+    return overlap_ratio;
+  } else {
+    // the spheres' values gathered where they are (Math::sphere_values), not transposed
+    static_assert(OneType && PairBatch::kLanes % Math::kLanes == 0);
+    typename Math::V overlap_ratio = Math::splat(0.0);
+    for (int b = 0; b < count; b += Math::kLanes) {
+      const auto sphere_i = Math::sphere_values(s, p.slot_i + b), sphere_j = Math::sphere_values(s, p.slot_j + b);
+      overlap_ratio = Math::max(overlap_ratio, pair_lanes<Model, Math>(p, first, b, dt, inv_dt, sphere_i, sphere_j));
+    }
+    return Math::largest(overlap_ratio);
   }
-  return overlap_ratio;
 }
 
 /// Sphere-wall contacts in batches: the force loop finds each contact's geometry

@@ -1,6 +1,7 @@
 #include "dem/dem_engine.hpp"
 
 #include "dem/contact_batch.hpp"
+#include "dem/contact_kernel_avx512.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -45,8 +46,10 @@ double evaluate_batch_of(PairBatch& batch, const SphereState& s, double dt, doub
   }
   return 0.0;
 }
-/// The batch's contacts; returns the largest overlap over the smaller diameter.
+/// The batch's contacts; returns the largest overlap over the smaller diameter. With one
+/// type, on AVX-512, the kernel in explicit vectors (contact_kernel_avx512.hpp).
 double evaluate_batch(PairBatch& batch, const SphereState& s, double dt, double inv_dt, RollingModel model, bool one_type) {
+  if (one_type && has_avx512()) return hertz_mindlin_batch_avx512(batch, s, dt, inv_dt, model);
   return one_type ? evaluate_batch_of<true>(batch, s, dt, inv_dt, model) : evaluate_batch_of<false>(batch, s, dt, inv_dt, model);
 }
 template <RollingModel Model, bool OneType>
@@ -164,7 +167,7 @@ void Engine::sync_near_springs() const {
   const auto stride = static_cast<std::size_t>(list_.history_stride());
   for (const NearRows& near : near_)
     for (std::size_t m = 0; m < near.size; ++m) {
-      const std::size_t k = near.entries[m].entry;
+      const std::size_t k = near.entry[m];
       std::copy_n(&near.springs[stride * m], stride, rows.history + stride * k);
       rows.holds[k] = near.holds[m];
     }
@@ -392,10 +395,11 @@ void Engine::compute_forces(double dt) {
     const bool read_near = near_on && !make_near;
     if (make_near) {
       near.lo = lo, near.hi = hi;
-      near.entries.resize(rows.offsets[hi] - rows.offsets[lo]);
-      near.slot.resize(near.entries.size());
+      const std::size_t listed = rows.offsets[hi] - rows.offsets[lo];
+      near.partner.resize(listed), near.slot.resize(listed), near.entry.resize(listed);
     }
-    NearPair* const near_entries = near.entries.data();
+    std::uint32_t* const near_partners = near.partner.data();
+    std::uint32_t* const near_entries = near.entry.data();
     std::uint32_t* const near_slots = near.slot.data();
     std::size_t near_end = 0;  // the pairs so far, in the loop's order
     // where the pairs' springs and flags are: read from the near list, at the pair's
@@ -483,7 +487,7 @@ void Engine::compute_forces(double dt) {
     // what the walk over the near list reads and writes; its start_row starts a row's
     // sums in both walks (the mass from the motion record, whose line the kernel reads)
     NearWalk walk;
-    walk.pairs = near_entries, walk.slot = near_slots, walk.size = read_near ? near.size : 0;
+    walk.partner = near_partners, walk.slot = near_slots, walk.size = read_near ? near.size : 0;
     walk.springs = springs, walk.holds = holds, walk.stride = history_stride;
     walk.x = x, walk.radius = radius, walk.type = type, walk.types = nt_types, walk.motion = state.motion;
     walk.periodic = periodic, walk.box = box;
@@ -534,7 +538,8 @@ void Engine::compute_forces(double dt) {
           if (held != touching) holds[k] = touching;  // rare: the list stays clean
           q += touching;
           if (make_near) {  // a pair that may touch before the near list expires
-            near_entries[near_end] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(j)};
+            near_entries[near_end] = static_cast<std::uint32_t>(k);
+            near_partners[near_end] = static_cast<std::uint32_t>(j);
             near_slots[near_end] = static_cast<std::uint32_t>(i);
             near_end += d2 < (rs + near_margin) * (rs + near_margin);
           }
@@ -599,7 +604,7 @@ void Engine::compute_forces(double dt) {
       near.springs.resize(history_stride * near_end);
       near.holds.resize(near_end);
       for (std::size_t m = 0; m < near_end; ++m) {
-        const std::size_t k = near_entries[m].entry;
+        const std::size_t k = near_entries[m];
         std::copy_n(rows.history + history_stride * k, history_stride, &near.springs[history_stride * m]);
         near.holds[m] = rows.holds[k];
       }

@@ -228,8 +228,9 @@ class Engine {
   // back into the list (before the list is rebuilt, read whole or saved).
   struct NearRows {
     std::size_t lo = 0, hi = 0, size = 0;  ///< the chunk it was made for; its pairs
-    std::vector<NearPair> entries;         ///< per pair: its list entry and partner
+    std::vector<std::uint32_t> partner;    ///< per pair: its partner (the higher slot)
     std::vector<std::uint32_t> slot;       ///< per pair: its row's sphere (descending)
+    std::vector<std::uint32_t> entry;      ///< per pair: its list entry (where its springs go back)
     std::vector<double> springs;           ///< per pair: the list's history_stride() values
     std::vector<unsigned char> holds;      ///< per pair: the list's holds flag
   };

@@ -1,5 +1,7 @@
 #include "dem/near_pair_walk.hpp"
 
+#include "dem/cpu_features.hpp"
+
 #include <algorithm>
 
 #if defined(__x86_64__)
@@ -12,7 +14,7 @@ namespace {
 // pairs tested together: a vector of AVX-512 (the scalar walk takes as many, so that both
 // stop at the same pair)
 constexpr std::size_t kChunk = 8;
-constexpr std::size_t kSpringsAhead = 64;  // pairs
+constexpr std::size_t kListAhead = 64;  // pairs
 constexpr std::size_t kRowsAhead = 16;
 }  // namespace
 
@@ -24,7 +26,7 @@ std::size_t walk_near_pairs_scalar(const NearWalk& w, std::size_t m, std::size_t
     std::size_t lost[kChunk];
     int n_lost = 0;
     for (; m < m_end; ++m) {
-      const std::size_t i = w.slot[m], j = w.pairs[m].partner;
+      const std::size_t i = w.slot[m], j = w.partner[m];
       while (next_row > i) w.start_row(--next_row);
       double r[3] = {w.x[3 * i] - w.x[3 * j], w.x[3 * i + 1] - w.x[3 * j + 1], w.x[3 * i + 2] - w.x[3 * j + 2]};
       if (w.periodic) w.box.nearest_image(r);
@@ -90,9 +92,13 @@ __attribute__((target("avx512f,avx512dq,avx512bw,avx512vl"))) std::size_t walk_a
   while (m < w.size && q < PairBatch::kSize) {
     const std::size_t n = std::min(kChunk, w.size - m);
     const auto valid = static_cast<__mmask8>(0xFFu >> (kChunk - n));
-    // the springs some chunks ahead: read by gathers, their stream is not one the
-    // hardware's prefetchers follow (a line of 8 values each)
-    for (std::size_t line = 0; line < w.stride; ++line) __builtin_prefetch(w.springs + w.stride * (m + kSpringsAhead) + 8 * line, 1);
+    // the list's streams some chunks ahead: the springs are read by gathers, which the
+    // hardware's prefetchers do not follow, and the others, followed, still waited
+    // (a line of 8 values each)
+    for (std::size_t line = 0; line < w.stride; ++line) __builtin_prefetch(w.springs + w.stride * (m + kListAhead) + 8 * line, 1);
+    __builtin_prefetch(w.partner + m + kListAhead);
+    __builtin_prefetch(w.slot + m + kListAhead);
+    __builtin_prefetch(w.holds + m + kListAhead, 1);
     for (const std::size_t last = w.slot[m + n - 1]; next_row > last;) {
       w.start_row(--next_row);
       // a row's motion record and position some rows ahead (the rows run downwards)
@@ -101,8 +107,8 @@ __attribute__((target("avx512f,avx512dq,avx512bw,avx512vl"))) std::size_t walk_a
         __builtin_prefetch(w.x + 3 * (next_row - kRowsAhead));
       }
     }
-    // partner j (the entry's upper half), row i, and their coordinates' places 3 i, 3 j
-    const __m512i j = _mm512_srli_epi64(_mm512_maskz_loadu_epi64(valid, w.pairs + m), 32);
+    // partner j, row i, and their coordinates' places 3 i, 3 j
+    const __m512i j = _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(valid, w.partner + m));
     const __m512i i = _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(valid, w.slot + m));
     const __m512i i3 = _mm512_add_epi64(_mm512_add_epi64(i, i), i), j3 = _mm512_add_epi64(_mm512_add_epi64(j, j), j);
     __m512d r[3];
@@ -156,18 +162,10 @@ __attribute__((target("avx512f,avx512dq,avx512bw,avx512vl"))) std::size_t walk_a
 }  // namespace
 #pragma GCC diagnostic pop
 
-bool vector_near_walk() {
-  static const bool available = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-                                __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
-  return available;
-}
-
 std::size_t walk_near_pairs(const NearWalk& w, std::size_t m, std::size_t& next_row, PairBatch& batch) {
-  return vector_near_walk() ? walk_avx512(w, m, next_row, batch) : walk_near_pairs_scalar(w, m, next_row, batch);
+  return has_avx512() ? walk_avx512(w, m, next_row, batch) : walk_near_pairs_scalar(w, m, next_row, batch);
 }
 #else
-bool vector_near_walk() { return false; }
-
 std::size_t walk_near_pairs(const NearWalk& w, std::size_t m, std::size_t& next_row, PairBatch& batch) {
   return walk_near_pairs_scalar(w, m, next_row, batch);
 }

@@ -20,19 +20,12 @@
 
 namespace demvof::dem {
 
-/// A near list's pair: its neighbour-list entry (where its springs go back) and its
-/// partner, the higher slot j of the pair (i, j). 8 bytes, read as one 64-bit lane.
-struct NearPair {
-  std::uint32_t entry, partner;
-};
-static_assert(sizeof(NearPair) == 8);
-
 /// What the walk reads and writes (raw pointers into the engine's arrays).
 struct NearWalk {
-  // the near list: per pair its partner, the row's sphere i (slots descend along the
-  // list), its springs (`stride` values: the tangential spring, and the rolling one with
-  // EPSD) and its contact flag
-  const NearPair* pairs = nullptr;
+  // the near list: per pair its partner (the higher slot j of the pair (i, j)), the row's
+  // sphere i (slots descend along the list), its springs (`stride` values: the
+  // tangential spring, and the rolling one with EPSD) and its contact flag
+  const std::uint32_t* partner = nullptr;
   const std::uint32_t* slot = nullptr;
   double* springs = nullptr;
   unsigned char* holds = nullptr;
@@ -63,9 +56,8 @@ struct NearWalk {
 /// lowest row whose sums have started; the walk starts each row down to the last pair's
 /// it tested (the caller starts those below the list's last pair).
 std::size_t walk_near_pairs(const NearWalk& w, std::size_t m, std::size_t& next_row, PairBatch& batch);
-/// The scalar walk, wherever the vectors are (tests hold the two together).
+/// The scalar walk, wherever the vectors are (tests hold the two together). walk_near_pairs
+/// takes the vector walk where has_avx512() (cpu_features.hpp).
 std::size_t walk_near_pairs_scalar(const NearWalk& w, std::size_t m, std::size_t& next_row, PairBatch& batch);
-/// Whether walk_near_pairs uses the vector walk on this machine (AVX-512 F, DQ, BW, VL).
-bool vector_near_walk();
 
 }  // namespace demvof::dem
