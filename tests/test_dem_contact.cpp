@@ -775,26 +775,29 @@ TEST(DemContact, ABatchCarriesItsUnevaluatedContactsOverInOrder) {
   // The force loop adds a whole row's piece, evaluates the first kSize contacts and keeps
   // the rest: every input of those must move to the front, in order (a field left behind
   // would give a carried contact another contact's geometry, springs or constants).
-  PairBatch b;
-  const int total = PairBatch::kSize + 11;
-  const auto value = [](int q, int field) { return 1000.0 * q + field; };
-  for (int q = 0; q < total; ++q) {
-    double* fields[] = {&b.rx[q], &b.ry[q], &b.rz[q], &b.ri[q], &b.rj[q], &b.hx[q], &b.hy[q], &b.hz[q], &b.mrx[q], &b.mry[q], &b.mrz[q]};
-    for (int f = 0; f < 11; ++f) *fields[f] = value(q, f);
-    b.slot_i[q] = static_cast<std::size_t>(value(q, 11)), b.slot_j[q] = static_cast<std::size_t>(value(q, 12));
-    b.entry[q] = static_cast<std::size_t>(value(q, 13)), b.pair[q] = static_cast<std::size_t>(value(q, 14));
-  }
-  b.count = total;
-  b.carry_over(PairBatch::kSize, total);
-  ASSERT_EQ(b.count, 11);
-  for (int q = 0; q < b.count; ++q) {
-    const int from = PairBatch::kSize + q;
-    const double fields[] = {b.rx[q], b.ry[q], b.rz[q], b.ri[q], b.rj[q], b.hx[q], b.hy[q], b.hz[q], b.mrx[q], b.mry[q], b.mrz[q]};
-    for (int f = 0; f < 11; ++f) EXPECT_EQ(fields[f], value(from, f)) << "lane " << q << ", field " << f;
-    EXPECT_EQ(b.slot_i[q], static_cast<std::size_t>(value(from, 11)));
-    EXPECT_EQ(b.slot_j[q], static_cast<std::size_t>(value(from, 12)));
-    EXPECT_EQ(b.entry[q], static_cast<std::size_t>(value(from, 13)));
-    EXPECT_EQ(b.pair[q], static_cast<std::size_t>(value(from, 14)));
+  // (11 left: moved one by one; 5: moved as a whole vector of 8)
+  for (const int left : {11, 5}) {
+    PairBatch b{};
+    const int total = PairBatch::kSize + left;
+    const auto value = [](int q, int field) { return 1000.0 * q + field; };
+    for (int q = 0; q < total; ++q) {
+      double* fields[] = {&b.rx[q], &b.ry[q], &b.rz[q], &b.ri[q], &b.rj[q], &b.hx[q], &b.hy[q], &b.hz[q], &b.mrx[q], &b.mry[q], &b.mrz[q]};
+      for (int f = 0; f < 11; ++f) *fields[f] = value(q, f);
+      b.slot_i[q] = static_cast<std::size_t>(value(q, 11)), b.slot_j[q] = static_cast<std::size_t>(value(q, 12));
+      b.entry[q] = static_cast<std::size_t>(value(q, 13)), b.pair[q] = static_cast<std::size_t>(value(q, 14));
+    }
+    b.count = total;
+    b.carry_over(PairBatch::kSize, total);
+    ASSERT_EQ(b.count, left);
+    for (int q = 0; q < b.count; ++q) {
+      const int from = PairBatch::kSize + q;
+      const double fields[] = {b.rx[q], b.ry[q], b.rz[q], b.ri[q], b.rj[q], b.hx[q], b.hy[q], b.hz[q], b.mrx[q], b.mry[q], b.mrz[q]};
+      for (int f = 0; f < 11; ++f) EXPECT_EQ(fields[f], value(from, f)) << "lane " << q << ", field " << f;
+      EXPECT_EQ(b.slot_i[q], static_cast<std::size_t>(value(from, 11)));
+      EXPECT_EQ(b.slot_j[q], static_cast<std::size_t>(value(from, 12)));
+      EXPECT_EQ(b.entry[q], static_cast<std::size_t>(value(from, 13)));
+      EXPECT_EQ(b.pair[q], static_cast<std::size_t>(value(from, 14)));
+    }
   }
 }
 

@@ -74,7 +74,7 @@ struct Scene {
 template <class Walk>
 std::vector<double> batches(Scene& s, Walk walk, std::size_t& touching) {
   std::vector<double> seen;
-  PairBatch b;
+  PairBatch b{};
   std::size_t next_row = s.x.size() / 3;
   touching = 0;
   const auto take = [&](int lanes) {

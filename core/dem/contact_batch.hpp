@@ -70,12 +70,22 @@ struct PairBatch {
   /// The inputs of the contacts `done` .. total - 1 to the front, once the first `done`
   /// have been evaluated and scattered: they stay in order, and count becomes their number.
   void carry_over(int done, int total) {
-    for (int b = 0; b < total - done; ++b) {
-      const int a = done + b;
-      rx[b] = rx[a], ry[b] = ry[a], rz[b] = rz[a], ri[b] = ri[a], rj[b] = rj[a];
-      slot_i[b] = slot_i[a], slot_j[b] = slot_j[a], entry[b] = entry[a], pair[b] = pair[a];
-      hx[b] = hx[a], hy[b] = hy[a], hz[b] = hz[a], mrx[b] = mrx[a], mry[b] = mry[a], mrz[b] = mrz[a];
-    }
+    // Up to 8 left (the near lists' walk adds 8 pairs at a time): 8 lanes copied whole, in
+    // vectors (the lanes past `total` are within the inputs and not read). A loop of
+    // varying length became a memmove call per array, 3 % of the bed's time.
+    const auto move = [this, done](int lanes) __attribute__((always_inline)) {
+      for (int b = 0; b < lanes; ++b) {
+        const int a = done + b;
+        rx[b] = rx[a], ry[b] = ry[a], rz[b] = rz[a], ri[b] = ri[a], rj[b] = rj[a];
+        slot_i[b] = slot_i[a], slot_j[b] = slot_j[a], entry[b] = entry[a], pair[b] = pair[a];
+        hx[b] = hx[a], hy[b] = hy[a], hz[b] = hz[a], mrx[b] = mrx[a], mry[b] = mry[a], mrz[b] = mrz[a];
+      }
+    };
+    static_assert(kCapacity >= kSize + kLanes);
+    if (total - done <= kLanes && done + kLanes <= kCapacity)
+      move(kLanes);
+    else
+      move(total - done);
     count = total - done;
   }
 };

@@ -377,7 +377,7 @@ void Engine::compute_forces(double dt) {
     }
     auto& spill = spills_[static_cast<std::size_t>(tid)];
     WallLoad* loads = thread_loads_.data() + static_cast<std::size_t>(tid) * nw;
-    PairBatch batch;
+    PairBatch batch{};  // zeroed: carry_over copies whole vectors, past the contacts too
     // The arrays as raw pointers private to the thread (in registers, not reloaded
     // through the shared particle arrays after each store).
     const double* const x = p_.x.data();
