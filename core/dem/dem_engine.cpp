@@ -422,17 +422,23 @@ void Engine::compute_forces(double dt) {
       const int total = batch.count;
       batch.count = lanes;
       max_overlap = std::max(max_overlap, evaluate_batch(batch, state, dt, inv_dt, rolling_model, nt_types == 1));
+      // (the arrays and bounds as locals: captured by reference, they were reloaded after
+      // every store through a double*)
+      double* const fs = force;
+      double* const ts = torque;
+      double* const hs = springs;
+      const std::size_t stride = history_stride, own_end = hi;
       for (int q = 0; q < lanes; ++q) {
         const std::size_t i = batch.slot_i[q], j = batch.slot_j[q];
         const double f[3] = {batch.fx[q], batch.fy[q], batch.fz[q]};
         const double ti[3] = {batch.tix[q], batch.tiy[q], batch.tiz[q]}, tj[3] = {batch.tjx[q], batch.tjy[q], batch.tjz[q]};
-        for (int e = 0; e < 3; ++e) force[3 * i + e] += f[e], torque[3 * i + e] += ti[e];
-        if (j < hi) {
-          for (int e = 0; e < 3; ++e) force[3 * j + e] -= f[e], torque[3 * j + e] += tj[e];
+        for (int e = 0; e < 3; ++e) fs[3 * i + e] += f[e], ts[3 * i + e] += ti[e];
+        if (j < own_end) {
+          for (int e = 0; e < 3; ++e) fs[3 * j + e] -= f[e], ts[3 * j + e] += tj[e];
         } else {
           spill.push_back({j, Vec3(-f[0], -f[1], -f[2]), Vec3(tj[0], tj[1], tj[2])});
         }
-        double* h = springs + history_stride * batch.entry[q];
+        double* h = hs + stride * batch.entry[q];
         h[0] = batch.hx[q], h[1] = batch.hy[q], h[2] = batch.hz[q];
         if (epsd) h[3] = batch.mrx[q], h[4] = batch.mry[q], h[5] = batch.mrz[q];
       }
