@@ -452,18 +452,26 @@ void Engine::compute_forces(double dt) {
     const auto flush_walls = [&] {
       if (walls.count == 0) return;
       evaluate_wall_batch(walls, state, pw_.data(), dt, inv_dt, rolling_model, nt_types == 1);
+      // (the walls' loads in plain doubles: as Eigen vectors their sums went through
+      // the stack, two values stored apart and loaded as one, which the store buffer
+      // cannot forward; the same operations in the same order)
+      double* const fs = force;
+      double* const ts = torque;
       for (int q = 0; q < walls.count; ++q) {
         const std::size_t i = walls.slot[q];
-        const Vec3 f(walls.fx[q], walls.fy[q], walls.fz[q]);
-        force[3 * i] += f[0], force[3 * i + 1] += f[1], force[3 * i + 2] += f[2];
-        torque[3 * i] += walls.tx[q], torque[3 * i + 1] += walls.ty[q], torque[3 * i + 2] += walls.tz[q];
+        const double f[3] = {walls.fx[q], walls.fy[q], walls.fz[q]};
+        fs[3 * i] += f[0], fs[3 * i + 1] += f[1], fs[3 * i + 2] += f[2];
+        ts[3 * i] += walls.tx[q], ts[3 * i + 1] += walls.ty[q], ts[3 * i + 2] += walls.tz[q];
         double* h = walls.springs[q];
         h[0] = walls.hx[q], h[1] = walls.hy[q], h[2] = walls.hz[q];
         if (epsd) h[3] = walls.mrx[q], h[4] = walls.mry[q], h[5] = walls.mrz[q];
-        WallLoad& load = loads[walls.wall[q]];
-        load.force -= f;
-        load.torque -= Vec3(walls.armx[q], walls.army[q], walls.armz[q]).cross(f) +
-                       Vec3(walls.rollx[q], walls.rolly[q], walls.rollz[q]);
+        double* const load_f = loads[walls.wall[q]].force.data();
+        double* const load_t = loads[walls.wall[q]].torque.data();
+        const double arm[3] = {walls.armx[q], walls.army[q], walls.armz[q]};
+        // the moment arm x f, component by component as Eigen's cross
+        const double moment[3] = {arm[1] * f[2] - arm[2] * f[1], arm[2] * f[0] - arm[0] * f[2], arm[0] * f[1] - arm[1] * f[0]};
+        const double roll[3] = {walls.rollx[q], walls.rolly[q], walls.rollz[q]};
+        for (int e = 0; e < 3; ++e) load_f[e] -= f[e], load_t[e] -= moment[e] + roll[e];
       }
       walls.count = 0;
     };
