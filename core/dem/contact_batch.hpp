@@ -6,7 +6,9 @@
 // and divisions of one contact no longer wait for each other); the force loop scatters
 // the forces and writes the springs back. The model is
 // the one of hertz_mindlin() (hertz_mindlin.hpp, docs/theory.md "DEM contact model"),
-// written without branches; tests/test_dem_contact.cpp holds the two together.
+// written without branches; tests/test_dem_contact.cpp holds the two together. The same
+// lane code runs in AVX-512 vectors of eight in contact_kernel_avx512.cpp, which gathers
+// the spheres' values instead of transposing them.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -56,7 +58,7 @@ struct PairBatch {
   alignas(64) std::size_t slot_i[kCapacity], slot_j[kCapacity];
   alignas(64) std::size_t entry[kCapacity];  ///< where its springs are: its near-list place, or its list entry
   alignas(64) std::size_t pair[kCapacity];   ///< index of the pair's constants
-  // the spheres' motion records, transposed: value c of lane b's i and j
+  // the spheres' motion records, transposed: value c of lane b's i and j (LaneMath only)
   alignas(64) double motion_i[motion::kValues][kSize], motion_j[motion::kValues][kSize];
   // the springs: copied in by the force loop (hx .. hz, and mrx .. mrz with EPSD) and
   // overwritten with their new values (written back by the force loop: a store through
