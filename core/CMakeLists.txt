@@ -75,7 +75,8 @@ set_source_files_properties(dem/dem_engine.cpp PROPERTIES COMPILE_OPTIONS "-fno-
 set_source_files_properties(dem/near_pair_walk.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 # The pairs' kernel in AVX-512 vectors: this file alone is compiled for AVX-512 (its
 # instantiations are internal to it), and the engine calls it only where the processor
-# runs it. Elsewhere (not x86-64) it compiles to a stub that is never called.
+# runs it. Off x86-64 it is compiled plainly, says so (avx512_contact_kernel_built) and the
+# engine keeps to the portable kernel.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   set_source_files_properties(dem/contact_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS
     "-march=x86-64-v4;-fno-math-errno;-fno-trapping-math")

@@ -762,7 +762,7 @@ TEST(DemContact, TheBatchedKernelAgreesWithTheScalarOne) {
 }
 
 TEST(DemContact, TheAvx512KernelAgreesWithTheScalarOne) {
-  if (!has_avx512()) GTEST_SKIP() << "no AVX-512 here";
+  if (!avx512_contact_kernel_built || !has_avx512()) GTEST_SKIP() << "no AVX-512 here";
   for (int count : {PairBatch::kSize, PairBatch::kSize - 3})
     for (std::uint64_t seed : {1, 2, 3, 4, 5, 6}) {
       compare_batch_with_scalar<RollingModel::none, true, true>(seed, count);

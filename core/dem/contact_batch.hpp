@@ -46,10 +46,11 @@ struct PairBatch {
   static constexpr int kSize = 32;  ///< the kernel evaluates at most this many contacts
   static constexpr int kLanes = 8;  ///< the kernel evaluates whole multiples of this (padded)
   static_assert(kSize % kLanes == 0);
-  /// The inputs hold up to two batches: the force loop adds a whole row's piece and then
-  /// evaluates the first kSize contacts, and carry_over moves the rest to the front. A
-  /// batch cut at the last row that fitted left room for up to a row's pairs (3.4 on
-  /// average in a settled bed), evaluated as padding.
+  /// The inputs hold up to two batches: the force loop adds a whole row's piece (the
+  /// near lists' walk eight pairs) and then evaluates the first kSize contacts, and
+  /// carry_over moves the rest to the front. A batch cut at the last row that fitted
+  /// left room for up to a row's pairs (3.4 on average in a settled bed), evaluated as
+  /// padding.
   static constexpr int kCapacity = 2 * kSize;
   int count = 0;
   // inputs, written by the force loop (i: the list row's sphere; j: its partner)
@@ -68,6 +69,18 @@ struct PairBatch {
   // outputs: the force on i (j takes its negative) and the torques on i and on j
   alignas(64) double fx[kSize], fy[kSize], fz[kSize];
   alignas(64) double tix[kSize], tiy[kSize], tiz[kSize], tjx[kSize], tjy[kSize], tjz[kSize];
+
+  /// Lane q's inputs: the pair (i, j) with separation r and radii ri, rj, its springs h
+  /// at `entry` (with EPSD the rolling spring too) and its pair of types. The force loop
+  /// writes every pair it tests at the next lane, which only a touching one keeps.
+  void put(int q, const double* r, double r_i, double r_j, std::size_t i, std::size_t j, std::size_t at, const double* h,
+           bool epsd, std::size_t pair_of_types) {
+    rx[q] = r[0], ry[q] = r[1], rz[q] = r[2], ri[q] = r_i, rj[q] = r_j;
+    slot_i[q] = i, slot_j[q] = j, entry[q] = at;
+    hx[q] = h[0], hy[q] = h[1], hz[q] = h[2];
+    if (epsd) mrx[q] = h[3], mry[q] = h[4], mrz[q] = h[5];
+    pair[q] = pair_of_types;
+  }
 
   /// The inputs of the contacts `done` .. total - 1 to the front, once the first `done`
   /// have been evaluated and scattered: they stay in order, and count becomes their number.
@@ -145,7 +158,6 @@ struct LaneMath {
   static V min(V a, V b) { return std::min(a, b); }
   static V select(M m, V a, V b) { return m ? a : b; }
   static M both(M a, M b) { return a & b; }
-  static M is_not(M a) { return !a; }
 };
 
 /// One contact's geometry and relative motion, as the contact law takes them: a lane of

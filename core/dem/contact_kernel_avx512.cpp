@@ -1,7 +1,7 @@
 // Compiled for AVX-512 (x86-64-v4) on its own, and called only where the processor runs
-// it (has_avx512, compiled for every x86-64 elsewhere: no function here may run first). What it instantiates has internal linkage (Avx512Math is in
-// an anonymous namespace), so that no AVX-512 copy of a shared inline function can stand
-// in for the portable one elsewhere.
+// it (has_avx512, compiled for every x86-64 elsewhere: no function here may run first).
+// What it instantiates has internal linkage (Avx512Math is in an anonymous namespace), so
+// that no AVX-512 copy of a shared inline function can stand in for the portable one.
 #include "dem/contact_kernel_avx512.hpp"
 
 #if defined(__x86_64__) && defined(__AVX512F__) && defined(__AVX512DQ__)
@@ -71,6 +71,8 @@ double batch(PairBatch& b, const SphereState& s, double dt, double inv_dt) {
 }
 }  // namespace
 
+const bool avx512_contact_kernel_built = true;
+
 double hertz_mindlin_batch_avx512(PairBatch& b, const SphereState& s, double dt, double inv_dt, RollingModel model) {
   switch (model) {
     case RollingModel::none: return batch<RollingModel::none>(b, s, dt, inv_dt);
@@ -83,11 +85,9 @@ double hertz_mindlin_batch_avx512(PairBatch& b, const SphereState& s, double dt,
 }  // namespace demvof::dem
 #pragma GCC diagnostic pop
 #else
-#include <stdexcept>
-
+// compiled without AVX-512 (not x86-64): the engine keeps to the portable kernel
 namespace demvof::dem {
-double hertz_mindlin_batch_avx512(PairBatch&, const SphereState&, double, double, RollingModel) {
-  throw std::logic_error("the AVX-512 contact kernel is not in this build");
-}
+const bool avx512_contact_kernel_built = false;
+double hertz_mindlin_batch_avx512(PairBatch&, const SphereState&, double, double, RollingModel) { return 0.0; }
 }  // namespace demvof::dem
 #endif

@@ -10,8 +10,11 @@
 
 namespace demvof::dem {
 
+/// Whether this build has the kernel: the file compiled for AVX-512 (x86-64). Data, not a
+/// function: nothing of that file may run before the processor is known to run it.
+extern const bool avx512_contact_kernel_built;
 /// hertz_mindlin_batch for one particle type (the constants s.constants[0]) in AVX-512
-/// vectors; only where has_avx512().
+/// vectors; only where avx512_contact_kernel_built and has_avx512().
 double hertz_mindlin_batch_avx512(PairBatch& batch, const SphereState& s, double dt, double inv_dt, RollingModel model);
 
 }  // namespace demvof::dem

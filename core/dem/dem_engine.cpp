@@ -49,7 +49,7 @@ double evaluate_batch_of(PairBatch& batch, const SphereState& s, double dt, doub
 /// The batch's contacts; returns the largest overlap over the smaller diameter. With one
 /// type, on AVX-512, the kernel in explicit vectors (contact_kernel_avx512.hpp).
 double evaluate_batch(PairBatch& batch, const SphereState& s, double dt, double inv_dt, RollingModel model, bool one_type) {
-  if (one_type && has_avx512()) return hertz_mindlin_batch_avx512(batch, s, dt, inv_dt, model);
+  if (one_type && avx512_contact_kernel_built && has_avx512()) return hertz_mindlin_batch_avx512(batch, s, dt, inv_dt, model);
   return one_type ? evaluate_batch_of<true>(batch, s, dt, inv_dt, model) : evaluate_batch_of<false>(batch, s, dt, inv_dt, model);
 }
 template <RollingModel Model, bool OneType>
@@ -539,17 +539,9 @@ void Engine::compute_forces(double dt) {
           const double rj = radius[j], rs = ri + rj;
           const double d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
           const bool touching = d2 < rs * rs;
-          batch.rx[q] = r[0], batch.ry[q] = r[1], batch.rz[q] = r[2], batch.ri[q] = ri, batch.rj[q] = rj;
-          batch.slot_i[q] = i, batch.slot_j[q] = j, batch.entry[q] = k;
-          const double* h = springs + history_stride * k;
-          batch.hx[q] = h[0], batch.hy[q] = h[1], batch.hz[q] = h[2];
-          if (epsd) batch.mrx[q] = h[3], batch.mry[q] = h[4], batch.mrz[q] = h[5];
-          batch.pair[q] = nt_types == 1 ? 0 : pair_row + static_cast<std::size_t>(type[j]);
-          // a contact lost since the last step: its springs relax (below)
-          const bool held = holds[k] != 0;
-          lost[n_lost] = k;
-          n_lost += (!touching) & held;
-          if (held != touching) holds[k] = touching;  // rare: the list stays clean
+          batch.put(q, r, ri, rj, i, j, k, springs + history_stride * k, epsd,
+                    nt_types == 1 ? 0 : pair_row + static_cast<std::size_t>(type[j]));
+          track_contact(holds, k, touching, lost, n_lost);
           q += touching;
           if (make_near) {  // a pair that may touch before the near list expires
             near_entries[near_end] = static_cast<std::uint32_t>(k);

@@ -33,18 +33,9 @@ std::size_t walk_near_pairs_scalar(const NearWalk& w, std::size_t m, std::size_t
       const double ri = w.radius[i], rj = w.radius[j], rs = ri + rj;
       const double d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
       const bool touching = d2 < rs * rs;
-      // every pair is written at the next lane, which only a touching one keeps (no branch)
-      b.rx[q] = r[0], b.ry[q] = r[1], b.rz[q] = r[2], b.ri[q] = ri, b.rj[q] = rj;
-      b.slot_i[q] = i, b.slot_j[q] = j, b.entry[q] = m;
-      const double* h = w.springs + w.stride * m;
-      b.hx[q] = h[0], b.hy[q] = h[1], b.hz[q] = h[2];
-      if (epsd) b.mrx[q] = h[3], b.mry[q] = h[4], b.mrz[q] = h[5];
-      b.pair[q] = w.types == 1 ? 0 : static_cast<std::size_t>(w.type[i]) * w.types + static_cast<std::size_t>(w.type[j]);
-      // a contact lost since the last step: its springs relax (below)
-      const bool held = w.holds[m] != 0;
-      lost[n_lost] = m;
-      n_lost += (!touching) & held;
-      if (held != touching) w.holds[m] = touching;  // rare: the list stays clean
+      b.put(q, r, ri, rj, i, j, m, w.springs + w.stride * m, epsd,
+            w.types == 1 ? 0 : static_cast<std::size_t>(w.type[i]) * w.types + static_cast<std::size_t>(w.type[j]));
+      track_contact(w.holds, m, touching, lost, n_lost);
       q += touching;
     }
     for (int e = 0; e < n_lost; ++e) std::fill_n(w.springs + w.stride * lost[e], w.stride, 0.0);
@@ -59,7 +50,9 @@ std::size_t walk_near_pairs_scalar(const NearWalk& w, std::size_t m, std::size_t
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 namespace {
-#define DEMVOF_AVX512 __attribute__((target("avx512f,avx512dq,avx512bw,avx512vl"), always_inline)) inline
+// the units has_avx512() checks for
+#define DEMVOF_AVX512_TARGET target("avx512f,avx512dq,avx512bw,avx512vl")
+#define DEMVOF_AVX512 __attribute__((DEMVOF_AVX512_TARGET, always_inline)) inline
 
 // r turned into its nearest image along an axis of period `length`: r - L round(r / L),
 // std::round's halves away from zero, as PeriodicBox::nearest_image
@@ -79,8 +72,8 @@ DEMVOF_AVX512 void pack(std::size_t* out, __mmask8 keep, __m512i v) {
 
 #undef DEMVOF_AVX512
 
-__attribute__((target("avx512f,avx512dq,avx512bw,avx512vl"))) std::size_t walk_avx512(const NearWalk& w, std::size_t m,
-                                                                                       std::size_t& next_row, PairBatch& b) {
+__attribute__((DEMVOF_AVX512_TARGET)) std::size_t walk_avx512(const NearWalk& w, std::size_t m, std::size_t& next_row,
+                                                             PairBatch& b) {
   static_assert(PairBatch::kCapacity >= PairBatch::kSize + 2 * static_cast<int>(kChunk) - 1,
                 "the packed stores write a whole vector past the batch's count");
   int q = b.count;
@@ -159,6 +152,7 @@ __attribute__((target("avx512f,avx512dq,avx512bw,avx512vl"))) std::size_t walk_a
   b.count = q;
   return m;
 }
+#undef DEMVOF_AVX512_TARGET
 }  // namespace
 #pragma GCC diagnostic pop
 

@@ -51,6 +51,17 @@ struct NearWalk {
   }
 };
 
+/// A tested pair's contact flag at `at`: a contact lost since the last step goes to
+/// lost[n_lost] (its springs relax once the piece is tested; lost must have room for every
+/// pair of the piece), and a flag that changed is written (rare: the list stays clean).
+/// No branch on touching, which is about even in a settled bed.
+inline void track_contact(unsigned char* holds, std::size_t at, bool touching, std::size_t* lost, int& n_lost) {
+  const bool held = holds[at] != 0;
+  lost[n_lost] = at;
+  n_lost += (!touching) & held;
+  if (held != touching) holds[at] = touching;
+}
+
 /// Walk the pairs from m on into the batch until it holds PairBatch::kSize contacts or
 /// more (at most kSize + 7) or the list ends; returns where it stopped. next_row: the
 /// lowest row whose sums have started; the walk starts each row down to the last pair's
