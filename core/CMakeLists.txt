@@ -55,6 +55,7 @@ add_library(demvof_core STATIC
   dem/dem_engine.cpp
   dem/cpu_features.cpp
   dem/near_pair_walk.cpp
+  dem/half_kick.cpp
   dem/contact_kernel_avx512.cpp
   dem/insertion.cpp
   dem/dem_module.cpp
@@ -71,8 +72,9 @@ target_compile_definitions(demvof_core PUBLIC ${HDF5_DEFINITIONS})
 # the floating-point exception flags).
 set_source_files_properties(dem/dem_engine.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 # The near lists' walk computes the pairs' separations and distances as the force loop
-# does, to the last bit, in vectors or not: no multiply and add fused into one rounding.
-set_source_files_properties(dem/near_pair_walk.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# does, and the half kick its velocities as the fluid-coupled kick, to the last bit, in
+# vectors or not: no multiply and add fused into one rounding.
+set_source_files_properties(dem/near_pair_walk.cpp dem/half_kick.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 # The pairs' kernel in AVX-512 vectors: this file alone is compiled for AVX-512 (its
 # instantiations are internal to it), and the engine calls it only where the processor
 # runs it. Off x86-64 it is compiled plainly, says so (avx512_contact_kernel_built) and the

@@ -13,6 +13,7 @@ add_executable(demvof_tests
   test_dem_contact.cpp
   test_dem_module.cpp
   test_dem_near_walk.cpp
+  test_dem_half_kick.cpp
   test_pressure_solver.cpp
   test_curvature.cpp
   test_prosperetti.cpp
@@ -43,7 +44,7 @@ gtest_discover_tests(demvof_tests PROPERTIES LABELS unit ENVIRONMENT "${DEMVOF_T
 # The DEM engine's tests again with the portable kernels: where the processor has AVX-512
 # the runs above take the AVX-512 near-list walk and contact kernel (cpu_features.hpp).
 add_test(NAME dem_portable_kernels
-         COMMAND demvof_tests --gtest_filter=DemContact.*:DemNeighbors.*:DemPeriodic.*:DemTypes.*:DemModule.*)
+         COMMAND demvof_tests --gtest_filter=DemContact.*:DemNeighbors.*:DemPeriodic.*:DemTypes.*:DemModule.*:DemHalfKick.*)
 set_tests_properties(dem_portable_kernels PROPERTIES LABELS unit TIMEOUT 600
                      ENVIRONMENT "${DEMVOF_TEST_ENV};DEMVOF_NO_AVX512=1")
 

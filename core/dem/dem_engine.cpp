@@ -2,6 +2,7 @@
 
 #include "dem/contact_batch.hpp"
 #include "dem/contact_kernel_avx512.hpp"
+#include "dem/half_kick.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -710,25 +711,21 @@ bool Engine::kick(double half_dt, double dt) {
     if constexpr (Drift) near_drift_ += dt * std::sqrt(v2_max);  // the largest step of a sphere
     return Drift && (!listed || moved != 0);
   }
-#pragma omp parallel for schedule(static) reduction(| : moved) reduction(max : v2_max) if (n >= kParallelParticles)
-  for (long ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    const double im = half_dt / p_.mass[i], iI = half_dt / p_.inertia[i];
-    double dv[3], dw[3];
-    for (std::size_t c = 0; c < 3; ++c) {
-      const std::size_t k = 3 * i + c;
-      dv[c] = im * p_.f[k], dw[c] = iI * p_.t[k];
-      p_.v[k] += dv[c];
-      p_.w[k] += dw[c];
-      if constexpr (Drift) p_.x[k] += dt * p_.v[k];
-    }
-    if constexpr (Drift) {
-      const std::size_t b = 3 * i;
-      v2_max = std::max(v2_max, p_.v[b] * p_.v[b] + p_.v[b + 1] * p_.v[b + 1] + p_.v[b + 2] * p_.v[b + 2]);
-      // the same half step of these forces predicts the step's end for the dashpots
-      store_motion(i, dv, dw);
-      if (listed) moved |= list_.moved_beyond_half_skin(&p_.x[3 * i], i) ? 1 : 0;
-    }
+  // without a fluid: half_kick (vectorised), each thread on an equal share of the slots
+  HalfKick k;
+  k.x = p_.x.data(), k.v = p_.v.data(), k.w = p_.w.data(), k.f = p_.f.data(), k.t = p_.t.data();
+  k.mass = p_.mass.data(), k.inertia = p_.inertia.data(), k.motion = motion_.data();
+  if (listed) k.x_at_build = list_.positions_at_build().data(), k.moved_limit2 = 0.25 * list_.skin() * list_.skin();
+  k.box = list_.box();
+#pragma omp parallel reduction(| : moved) reduction(max : v2_max) if (n >= kParallelParticles)
+  {
+    const auto un = static_cast<std::size_t>(n), nt = static_cast<std::size_t>(omp_get_num_threads());
+    const auto tid = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t share = (un + 8 * nt - 1) / (8 * nt) * 8;  // whole vectors of 8 slots
+    const std::size_t lo = std::min(un, tid * share), hi = std::min(un, lo + share);
+    const DriftSums sums = half_kick(k, lo, hi, half_dt, dt, Drift ? KickPart::first : KickPart::second);
+    moved |= sums.moved ? 1 : 0;
+    v2_max = std::max(v2_max, sums.v2_max);
   }
   if constexpr (Drift) near_drift_ += dt * std::sqrt(v2_max);  // the largest step of a sphere
   return Drift && (!listed || moved != 0);

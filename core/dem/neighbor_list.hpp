@@ -26,6 +26,7 @@ class NeighborList {
   /// Periodic sides: linked cells wrap and distances are to the nearest image. Set
   /// before the first build; positions must lie in the box along periodic axes.
   void set_periodic(const PeriodicBox& box) { box_ = box; }
+  const PeriodicBox& box() const { return box_; }
   /// History values per entry (kHistory or kTangentialHistory); before the first build.
   void set_history_stride(int values) { stride_ = values; }
   int history_stride() const { return stride_; }
