@@ -103,6 +103,7 @@ nlohmann::json bench_dem(long n, int steps, bool bed, const std::string& bed_sta
     }
   }
   const long builds_before = eng.neighbor_builds(), near_before = eng.near_list_builds();
+  const long in_loop_before = eng.drifts_in_force_loop();
   const double cpu0 = process_cpu_seconds();
   const auto t0 = Clock::now();
   for (int i = 0; i < steps; ++i) eng.step(5e-6);
@@ -121,6 +122,7 @@ nlohmann::json bench_dem(long n, int steps, bool bed, const std::string& bed_sta
   j["contacts_per_particle"] = 2.0 * static_cast<double>(eng.stats().contacts) / static_cast<double>(eng.particles().size());
   j["neighbor_builds"] = eng.neighbor_builds() - builds_before;  // in the timed steps
   j["near_list_builds"] = eng.near_list_builds() - near_before;
+  j["drifts_in_force_loop"] = eng.drifts_in_force_loop() - in_loop_before;
   // the pairs the force loop tests each step (the near lists: listed pairs within a
   // quarter of the skin of contact)
   j["near_pairs_per_particle"] = static_cast<double>(eng.near_pairs()) / static_cast<double>(eng.particles().size());

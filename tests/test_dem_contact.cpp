@@ -6,7 +6,9 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <cstdint>
+#include <tuple>
 #include <vector>
 #include <cstdio>
 #include <random>
@@ -808,10 +810,12 @@ namespace {
 // read_midway: the contact counts and the state are read every 97 steps, as output and
 // checkpoints do (the near lists and the wall rows then write their springs back).
 std::vector<double> pour(bool near_lists, bool periodic, int threads, long* near_builds = nullptr,
-                         long* list_builds = nullptr, double* near_share = nullptr, bool read_midway = false) {
+                         long* list_builds = nullptr, double* near_share = nullptr, bool read_midway = false,
+                         bool drift_in_loop = true, long* drifts_in_loop = nullptr) {
   EngineSettings s = settings(0.5, 0.5, 0.05);
   s.gravity = Vec3(0, 0, -9.81);
   s.near_lists = near_lists;
+  s.drift_in_force_loop = drift_in_loop;
   s.reorder_every = 3;
   const double L = 0.03;
   if (periodic) s.periodic = periodic_box(L, {true, true, false});
@@ -841,6 +845,7 @@ std::vector<double> pour(bool near_lists, bool periodic, int threads, long* near
     if (read_midway && n % 97 == 0) {
       EXPECT_EQ(eng.contact_counts().size(), 1500u);
       EXPECT_FALSE(eng.serialize().empty());
+      EXPECT_EQ(eng.particles().size(), 1500u);  // writable: the next first kick runs before the loop
     }
     near_pairs += static_cast<double>(eng.near_pairs()), listed_pairs += static_cast<double>(eng.neighbor_pairs());
   }
@@ -848,6 +853,7 @@ std::vector<double> pour(bool near_lists, bool periodic, int threads, long* near
   if (near_builds) *near_builds = eng.near_list_builds();
   if (list_builds) *list_builds = eng.neighbor_builds();
   if (near_share) *near_share = near_pairs / listed_pairs;
+  if (drifts_in_loop) *drifts_in_loop = eng.drifts_in_force_loop();
   EXPECT_GT(eng.stats().contacts, 1500);  // a bed has formed
   // the per-sphere counts (from the list's flags and the walls' masks) hold each sphere
   // contact twice and each wall contact once
@@ -859,6 +865,59 @@ std::vector<double> pour(bool near_lists, bool periodic, int threads, long* near
   return eng.serialize();
 }
 }  // namespace
+
+TEST(DemNeighbors, TheFirstKickInTheForceLoopGivesTheSameRunBitForBit) {
+  // The first half kick done in the force loop, ahead of the rows, is the same
+  // operations as before it: the same state to the last bit, on one thread and on two
+  // and three (the slots that other threads' rows read moved before the loop), in a box
+  // and through periodic sides, with and without near lists, across rebuilds (the steps
+  // that rebuild kick before the loop).
+  for (const auto& [periodic, threads, near] :
+       {std::tuple{false, 1, true}, std::tuple{false, 2, true}, std::tuple{false, 3, true}, std::tuple{true, 2, true},
+        std::tuple{false, 2, false}}) {
+    long in_loop = 0, off = 0, list_builds = 0;
+    const auto fused = pour(near, periodic, threads, nullptr, &list_builds, nullptr, false, true, &in_loop);
+    const auto before = pour(near, periodic, threads, nullptr, nullptr, nullptr, false, false, &off);
+    const std::string what = std::string(periodic ? "periodic, " : "box, ") + std::to_string(threads) + " threads" +
+                             (near ? "" : ", no near lists");
+    ASSERT_EQ(fused.size(), before.size()) << what;
+    std::size_t differ = 0;
+    for (std::size_t k = 0; k < fused.size(); ++k) differ += std::memcmp(&fused[k], &before[k], sizeof(double)) != 0;
+    EXPECT_EQ(differ, 0u) << what;
+    std::printf("%s: %ld of 5000 first kicks in the force loop, %ld list builds\n", what.c_str(), in_loop, list_builds);
+    // most steps in the loop: not the first, those that rebuilt, and those whose bound
+    // on the distances from the build reached half the skin (they check it)
+    EXPECT_GE(in_loop, 5000 - 2 * list_builds - 1) << what;
+    EXPECT_GT(list_builds, 5) << what;
+    EXPECT_EQ(off, 0) << what;
+  }
+}
+
+TEST(DemNeighbors, ASphereMovedBetweenStepsIsInTheNextForceLoop) {
+  // The second half kick forecasts whether the next drift leaves the skin; a sphere
+  // moved by hand in between (the writable particles()) must not be missed: the next
+  // step kicks before its loop, sees it beyond the skin and rebuilds the list.
+  EngineSettings s = settings(0.5, 0.5, 0.05);
+  s.gravity = Vec3::Zero();
+  Engine eng(s);
+  for (int k = 0; k < 700; ++k)  // a row of spheres far apart, at rest
+    eng.add(Vec3(0.01 * k, 0.0, 0.0), kR, k, 0);
+  const double dt = 0.1 * eng.rayleigh_time();
+  eng.prepare(dt);
+  for (int n = 0; n < 3; ++n) eng.step(dt);
+  EXPECT_EQ(eng.stats().contacts, 0);
+  const long builds = eng.neighbor_builds(), in_loop = eng.drifts_in_force_loop();
+  EXPECT_GT(in_loop, 0);
+  // sphere 5 onto sphere 6, overlapping it by a tenth of a radius
+  auto& p = eng.particles();
+  p.x[3 * 5] = p.x[3 * 6] - 1.9 * kR;
+  eng.step(dt);
+  EXPECT_EQ(eng.stats().contacts, 1);
+  EXPECT_EQ(eng.neighbor_builds(), builds + 1);
+  EXPECT_EQ(eng.drifts_in_force_loop(), in_loop);  // this one kicked before its loop
+  eng.step(dt);
+  EXPECT_EQ(eng.drifts_in_force_loop(), in_loop + 1);
+}
 
 TEST(DemNeighbors, NearListsGiveTheSameRunBitForBit) {
   // The near lists only leave out pairs that cannot touch before they are made anew:

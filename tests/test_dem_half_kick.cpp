@@ -1,5 +1,8 @@
-// The half kicks (half_kick.hpp): velocity Verlet's half steps, and the AVX-512 code
-// gives the portable code's state and sums bit for bit.
+// The half kicks (half_kick.hpp): the AVX-512 code gives the portable code's state and
+// sums bit for bit; the second kick's forecast is the next first kick's speed; the first
+// kick done ahead of the rows (DriftAhead) is the first kick over the whole range. The
+// engine's runs with the first kick in the force loop and before it are held together
+// in test_dem_contact.cpp (DemNeighbors.TheFirstKickInTheForceLoopGivesTheSameRunBitForBit).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -70,7 +73,7 @@ TEST(DemHalfKick, TheVectorKicksGiveThePortableKicksBitForBit) {
   // 203 spheres: whole vectors and a remainder; from slot 0, 5 and 16
   for (bool periodic : {false, true})
     for (bool listed : {false, true})
-      for (KickPart part : {KickPart::first, KickPart::second})
+      for (KickPart part : {KickPart::first, KickPart::second, KickPart::second_forecast})
         for (std::size_t lo : {std::size_t{0}, std::size_t{5}, std::size_t{16}}) {
           Spheres a(203, periodic, listed), b(203, periodic, listed);
           const DriftSums sa = half_kick_portable(a.kick, lo, 203, kHalfDt, kDt, part);
@@ -80,6 +83,7 @@ TEST(DemHalfKick, TheVectorKicksGiveThePortableKicksBitForBit) {
           EXPECT_EQ(differing(a.state(), b.state()), 0u) << what;
           EXPECT_EQ(sa.moved, sb.moved) << what;
           EXPECT_TRUE(same_bits(sa.v2_max, sb.v2_max)) << what << ": " << sa.v2_max << " vs " << sb.v2_max;
+          EXPECT_TRUE(same_bits(sa.r2_max, sb.r2_max)) << what << ": " << sa.r2_max << " vs " << sb.r2_max;
         }
 }
 
@@ -118,4 +122,52 @@ TEST(DemHalfKick, TheKicksAreVelocityVerletsHalfSteps) {
   half_kick(second.kick, 0, 40, kHalfDt, kDt, KickPart::second);
   EXPECT_EQ(second.x, x);
   EXPECT_EQ(second.v, s.v);
+}
+
+TEST(DemHalfKick, TheForecastIsTheNextFirstKickBitForBit) {
+  // the second half kick's forecast of the largest speed, with the same forces and dt,
+  // against the next first kick's, which also gives the largest distance from the build
+  for (bool periodic : {false, true}) {
+    Spheres s(203, periodic);
+    const DriftSums forecast = half_kick(s.kick, 0, 203, kHalfDt, kDt, KickPart::second_forecast);
+    const DriftSums first = half_kick(s.kick, 0, 203, kHalfDt, kDt, KickPart::first);
+    EXPECT_TRUE(same_bits(forecast.v2_max, first.v2_max)) << forecast.v2_max << " vs " << first.v2_max;
+    EXPECT_GT(first.v2_max, 0.0);
+    EXPECT_FALSE(forecast.moved);
+    EXPECT_EQ(forecast.r2_max, 0.0);
+    // the distance: the largest of the spheres', and beyond half the skin here
+    double r2_max = 0.0;
+    for (std::size_t i = 0; i < 203; ++i) {
+      double r[3] = {s.x[3 * i] - s.x0[3 * i], s.x[3 * i + 1] - s.x0[3 * i + 1], s.x[3 * i + 2] - s.x0[3 * i + 2]};
+      s.kick.box.nearest_image(r);
+      r2_max = std::max(r2_max, r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    }
+    EXPECT_TRUE(same_bits(first.r2_max, r2_max)) << first.r2_max << " vs " << r2_max;
+    EXPECT_TRUE(first.moved);
+    EXPECT_GT(first.r2_max, s.kick.moved_limit2);
+  }
+}
+
+TEST(DemHalfKick, AheadOfTheRowsTheFirstKickMovesEachSlotOnce) {
+  // DriftAhead, reached row by row downwards from the top of a chunk [20, 203), with
+  // some slots moved before the loop (other threads' rows read them; one at the chunk's
+  // top, two side by side, one at its floor), leaves the state of one first kick over
+  // the chunk (positions wrapped), bit for bit, and the slots below it alone
+  for (bool periodic : {false, true}) {
+    Spheres whole(203, periodic, false), ahead_of_rows(203, periodic, false);
+    half_kick(whole.kick, 20, 203, kHalfDt, kDt, KickPart::first);
+    if (periodic)
+      for (std::size_t i = 20; i < 203; ++i) whole.kick.box.wrap(&whole.x[3 * i]);
+    DriftAhead ahead;
+    ahead.kick = ahead_of_rows.kick;
+    ahead.half_dt = kHalfDt, ahead.dt = kDt, ahead.wrap = periodic, ahead.box = ahead_of_rows.kick.box;
+    const std::vector<std::size_t> early = {20, 50, 51, 77, 130, 202};
+    for (std::size_t e : early) ahead.move(e, e + 1);
+    ahead.early = early.data(), ahead.early_left = early.size();
+    ahead.floor = 20, ahead.done = 203;
+    for (std::size_t i = 203; i-- > 0;) ahead.reach(i);
+    EXPECT_EQ(ahead.done, 20u);
+    EXPECT_EQ(ahead.early_left, 0u);
+    EXPECT_EQ(differing(whole.state(), ahead_of_rows.state()), 0u) << (periodic ? "periodic" : "box");
+  }
 }

@@ -2,10 +2,10 @@
 
 #include "dem/contact_batch.hpp"
 #include "dem/contact_kernel_avx512.hpp"
-#include "dem/half_kick.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <cstdint>
 #include <stdexcept>
@@ -160,6 +160,7 @@ void Engine::prepare(double dt) {
   for (std::size_t i = 0; i < p_.size(); ++i) store_motion(i, none, none);
   compute_forces(dt);
   prepared_ = true;
+  forecast_.valid = false;  // a first kick before the force loop
 }
 
 void Engine::sync_near_springs() const {
@@ -213,9 +214,36 @@ void Engine::rebuild() {
     rebuilds_since_reorder_ = 0;
   }
   list_.build(p_, skin_, previous);
+  skin_drift_ = 0.0;    // every sphere at its build position
   near_valid_ = false;  // made anew from the new list
   find_wall_candidates();
   estimate_row_work();
+}
+
+std::size_t Engine::chunk_start(int t, int nthreads) const {
+  const std::size_t n = p_.size();
+  if (t >= nthreads) return n;
+  if (row_work_.size() != n + 1) return std::min(n, (n + nthreads - 1) / nthreads * static_cast<std::size_t>(t));
+  const double share = row_work_[n] * t / nthreads;
+  // the first row whose work before it reaches the share
+  return static_cast<std::size_t>(std::lower_bound(row_work_.begin(), row_work_.end() - 1, share) - row_work_.begin());
+}
+
+void Engine::find_early_slots(const std::vector<std::size_t>& bounds) {
+  const std::size_t chunks = bounds.size() - 1;
+  early_.assign(chunks, {});
+  for (std::size_t c = 0; c + 1 < chunks; ++c)
+    for (std::size_t i = bounds[c]; i < bounds[c + 1]; ++i)
+      for (std::size_t k = list_.begin(i); k < list_.end(i); ++k) {
+        const std::size_t j = list_.neighbor(k);
+        if (j < bounds[c + 1]) continue;  // this chunk's
+        const auto owner = static_cast<std::size_t>(std::upper_bound(bounds.begin(), bounds.end(), j) - bounds.begin()) - 1;
+        early_[owner].push_back(j);
+      }
+  for (auto& e : early_) {
+    std::sort(e.begin(), e.end());
+    e.erase(std::unique(e.begin(), e.end()), e.end());
+  }
 }
 
 void Engine::estimate_row_work() {
@@ -228,6 +256,7 @@ void Engine::estimate_row_work() {
   // its sums stay bit-identical.
   const std::size_t n = p_.size();
   const std::vector<double>& xb = list_.positions_at_build();
+  early_threads_ = 0;  // the chunks move with the work
   row_work_.clear();
   if (xb.size() != 3 * n) return;
   row_work_.assign(n + 1, 0.0);
@@ -319,7 +348,7 @@ void Engine::set_time(double t) {
   for (auto& w : walls_) w.set_time(t);
 }
 
-void Engine::compute_forces(double dt) {
+void Engine::compute_forces(double dt, bool drift) {
   const long n = static_cast<long>(p_.size());
   const std::size_t nw = walls_.size();
   if (wall_mask_.size() != p_.size()) wall_mask_.resize(p_.size(), 0);
@@ -345,6 +374,15 @@ void Engine::compute_forces(double dt) {
   // a per-thread spill list, applied after the loop by the owner in thread order: no
   // atomics, and the same sums for the same thread count (restarts on the same threads
   // are bit-identical).
+  // With the first half kick in the loop: the slots each chunk must move before it (the
+  // rows of lower chunks read them), found once for a list and the team foreseen.
+  const int team = n >= kParallelParticles ? omp_get_max_threads() : 1;
+  if (drift && early_threads_ != team) {
+    std::vector<std::size_t> bounds;
+    for (int t = 0; t <= team; ++t) bounds.push_back(chunk_start(t, team));
+    find_early_slots(bounds);
+    early_threads_ = team;
+  }
 #pragma omp parallel reduction(+ : contacts, wall_contacts) reduction(max : max_overlap) if (n >= kParallelParticles)
   {
     const int nthreads = omp_get_num_threads(), tid = omp_get_thread_num();
@@ -353,15 +391,31 @@ void Engine::compute_forces(double dt) {
     // positions, so the sums stay the same for the same thread count.
     const NeighborList::Rows rows = list_.rows();
     const auto un = static_cast<std::size_t>(n);
-    const bool estimated = row_work_.size() == un + 1;
-    const auto boundary = [&](int t) {
-      if (t >= nthreads) return un;
-      if (!estimated) return std::min(un, (un + nthreads - 1) / nthreads * static_cast<std::size_t>(t));
-      const double share = row_work_[un] * t / nthreads;
-      // the first row whose work before it reaches the share
-      return static_cast<std::size_t>(std::lower_bound(row_work_.begin(), row_work_.end() - 1, share) - row_work_.begin());
-    };
+    const auto boundary = [&](int t) { return chunk_start(t, nthreads); };
     const std::size_t lo = boundary(tid), hi = boundary(tid + 1);
+    // The step's first half kick ahead of this chunk's rows (DriftAhead). The slots of
+    // this chunk that rows of the chunks below read (early_) move now, before the barrier
+    // that ends the single below.
+    DriftAhead ahead;
+    if (drift) {
+      HalfKick& k = ahead.kick;
+      k.x = p_.x.data(), k.v = p_.v.data(), k.w = p_.w.data(), k.f = p_.f.data(), k.t = p_.t.data();
+      k.mass = p_.mass.data(), k.inertia = p_.inertia.data(), k.motion = motion_.data();
+      ahead.half_dt = 0.5 * dt, ahead.dt = dt, ahead.wrap = s_.periodic.any(), ahead.box = s_.periodic;
+      if (early_threads_ == nthreads) {
+        const auto& early = early_[static_cast<std::size_t>(tid)];
+        for (std::size_t e = 0; e < early.size();) {  // in runs of consecutive slots
+          std::size_t run = e + 1;
+          while (run < early.size() && early[run] == early[run - 1] + 1) ++run;
+          ahead.move(early[e], early[run - 1] + 1);
+          e = run;
+        }
+        ahead.early = early.data(), ahead.early_left = early.size();
+        ahead.floor = lo, ahead.done = hi;
+      } else {  // (a team other than foreseen: the whole chunk now)
+        ahead.move(lo, hi);
+      }
+    }
 #pragma omp single
     {
       spills_.assign(static_cast<std::size_t>(nthreads), {});
@@ -508,17 +562,20 @@ void Engine::compute_forces(double dt) {
     walk.periodic = periodic, walk.box = box;
     walk.force = force, walk.torque = torque;
     for (int e = 0; e < 3; ++e) walk.gravity[e] = gravity[e];
+    walk.drift = drift ? &ahead : nullptr;
     if (read_near) {
       std::size_t next_row = hi;
       for (std::size_t m = 0; m < walk.size;) {
         m = walk_near_pairs(walk, m, next_row, batch);
         if (batch.count >= PairBatch::kSize) flush(PairBatch::kSize);
       }
+      walk.reach(lo);
       while (next_row > lo) walk.start_row(--next_row);  // the rows below the last near pair
     }
     // the whole rows, downwards (none in a pass that read the near list above)
     for (std::size_t i = read_near ? lo : hi; i-- > lo;) {
       if (fetch_ahead && i >= lo + kListAhead) prefetch_list(i - kListAhead);
+      walk.reach(i);
       walk.start_row(i);
       const Vec3 xi = load(p_.x, i);
       const double ri = radius[i];
@@ -709,26 +766,49 @@ bool Engine::kick(double half_dt, double dt) {
       }
     }
     if constexpr (Drift) near_drift_ += dt * std::sqrt(v2_max);  // the largest step of a sphere
+    skin_drift_ = std::numeric_limits<double>::infinity();  // (not followed with a fluid)
     return Drift && (!listed || moved != 0);
   }
-  // without a fluid: half_kick (vectorised), each thread on an equal share of the slots
+  // without a fluid; the second forecasts the next step's first where that can run in
+  // the force loop (then listed, no fluid)
+  const bool forecast = !Drift && s_.drift_in_force_loop && listed;
+  const DriftSums sums = kick_spheres(half_dt, dt, Drift ? KickPart::first : forecast ? KickPart::second_forecast : KickPart::second);
+  const double rounding = kDriftRounding * list_.skin();
+  if constexpr (Drift) {
+    // the largest distance from the build, as checked (rounded up)
+    if (listed) skin_drift_ = std::sqrt(sums.r2_max) * (1.0 + 1e-12) + rounding;
+  } else if (forecast) {
+    // The next drift's bound: this one plus its largest step. Below half the skin with
+    // room for the rounding, the check the first half kick makes (r2 > (skin / 2)^2 for
+    // some sphere) cannot hold: the next step may skip it and kick in its force loop.
+    const double bound = skin_drift_ + dt * std::sqrt(sums.v2_max) * (1.0 + 1e-12) + rounding;
+    forecast_ = {bound < 0.5 * list_.skin() * (1.0 - 1e-6), dt, p_.size(), sums.v2_max, bound};
+  }
+  moved = sums.moved ? 1 : 0, v2_max = sums.v2_max;
+  if constexpr (Drift) near_drift_ += dt * std::sqrt(v2_max);  // the largest step of a sphere
+  return Drift && (!listed || moved != 0);
+}
+
+DriftSums Engine::kick_spheres(double half_dt, double dt, KickPart part) {
+  const long n = static_cast<long>(p_.size());
   HalfKick k;
   k.x = p_.x.data(), k.v = p_.v.data(), k.w = p_.w.data(), k.f = p_.f.data(), k.t = p_.t.data();
   k.mass = p_.mass.data(), k.inertia = p_.inertia.data(), k.motion = motion_.data();
-  if (listed) k.x_at_build = list_.positions_at_build().data(), k.moved_limit2 = 0.25 * list_.skin() * list_.skin();
+  if (list_.built_for(p_)) k.x_at_build = list_.positions_at_build().data(), k.moved_limit2 = 0.25 * list_.skin() * list_.skin();
   k.box = list_.box();
-#pragma omp parallel reduction(| : moved) reduction(max : v2_max) if (n >= kParallelParticles)
+  int moved = 0;
+  double v2_max = 0.0, r2_max = 0.0;
+#pragma omp parallel reduction(| : moved) reduction(max : v2_max, r2_max) if (n >= kParallelParticles)
   {
     const auto un = static_cast<std::size_t>(n), nt = static_cast<std::size_t>(omp_get_num_threads());
     const auto tid = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t share = (un + 8 * nt - 1) / (8 * nt) * 8;  // whole vectors of 8 slots
     const std::size_t lo = std::min(un, tid * share), hi = std::min(un, lo + share);
-    const DriftSums sums = half_kick(k, lo, hi, half_dt, dt, Drift ? KickPart::first : KickPart::second);
+    const DriftSums sums = half_kick(k, lo, hi, half_dt, dt, part);
     moved |= sums.moved ? 1 : 0;
-    v2_max = std::max(v2_max, sums.v2_max);
+    v2_max = std::max(v2_max, sums.v2_max), r2_max = std::max(r2_max, sums.r2_max);
   }
-  if constexpr (Drift) near_drift_ += dt * std::sqrt(v2_max);  // the largest step of a sphere
-  return Drift && (!listed || moved != 0);
+  return {moved != 0, v2_max, r2_max};
 }
 
 void Engine::wrap_positions() {
@@ -739,11 +819,25 @@ void Engine::wrap_positions() {
 
 void Engine::step(double dt) {
   // Velocity Verlet: half kick and drift, forces at the new positions, half kick.
-  const bool stale = kick<true>(0.5 * dt, dt);  // a sphere left half the skin, or some were added
-  if (s_.periodic.any()) wrap_positions();
-  if (stale) rebuild();
+  // Where the last step's second half kick forecast this drift (the same forces, dt and
+  // spheres, nothing written since) and bounded it within half the skin, the first half
+  // kick is done in the force loop, ahead of its rows (DriftAhead): one pass over the
+  // spheres fewer, the same operations. Else before it, and the list rebuilt if a sphere
+  // left half the skin or some were added.
+  const bool in_loop = forecast_.valid && forecast_.dt == dt && forecast_.spheres == p_.size() && !fluid_coupled_ &&
+                       motion_.size() == motion::kStride * p_.size() && list_.built_for(p_);
+  if (in_loop) {
+    near_drift_ += dt * std::sqrt(forecast_.v2_max);  // as kick<true>
+    skin_drift_ = forecast_.bound;
+    ++drifts_in_loop_;
+  } else {
+    const bool stale = kick<true>(0.5 * dt, dt);
+    if (s_.periodic.any()) wrap_positions();
+    if (stale) rebuild();
+  }
+  forecast_.valid = false;
   time_ += dt;
-  compute_forces(dt);
+  compute_forces(dt, in_loop);
   kick<false>(0.5 * dt, dt);
 }
 
@@ -897,6 +991,8 @@ void Engine::deserialize(const std::vector<double>& d) {
       for (int q = 0; q < kHistory; ++q)
         if (wall_history_[w][kHistory * i + q] != 0.0) wall_mask_[i] |= static_cast<std::uint16_t>(1u << w);
   prepared_ = true;
+  forecast_.valid = false;  // a first kick before the force loop, which checks the skin
+  skin_drift_ = std::numeric_limits<double>::infinity();
 }
 
 }  // namespace demvof::dem

@@ -3,6 +3,7 @@
 // Independent of the case file (dem_module.cpp builds it from one) so that tests and
 // benchmarks drive it directly.
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -11,6 +12,7 @@
 #include "common/aligned_allocator.hpp"
 #include "dem/basset_history.hpp"
 #include "dem/contact_parameters.hpp"
+#include "dem/half_kick.hpp"
 #include "dem/hertz_mindlin.hpp"
 #include "dem/near_pair_walk.hpp"
 #include "dem/neighbor_list.hpp"
@@ -51,6 +53,10 @@ struct EngineSettings {
   /// touch soon. The same contacts in the same order, so the same results bit for bit;
   /// off only to compare.
   bool near_lists = true;
+  /// The first half kick inside the force loop, ahead of its rows (Engine::step), where
+  /// the last step bounded the spheres within half the skin. The same operations, so the
+  /// same results bit for bit; off only to compare.
+  bool drift_in_force_loop = true;
   PeriodicBox periodic;        ///< periodic sides (none by default)
 };
 
@@ -101,7 +107,12 @@ class Engine {
   const BassetHistory* basset() const { return basset_.get(); }
   bool fluid_coupled() const { return fluid_coupled_; }
 
-  ParticleArrays& particles() { return p_; }
+  /// Writable: what is written may change the next step's drift, so the last step's
+  /// forecast of it is dropped (the next step kicks before its force loop).
+  ParticleArrays& particles() {
+    forecast_.valid = false;
+    return p_;
+  }
   const ParticleArrays& particles() const { return p_; }
   const EngineSettings& settings() const { return s_; }
   const PairConstants& pair_constants(int a = 0, int b = 0) const {
@@ -119,6 +130,8 @@ class Engine {
   std::size_t near_pairs() const;
   /// Near lists made since the engine was prepared.
   long near_list_builds() const { return near_builds_; }
+  /// Steps whose first half kick ran in the force loop (drift_in_force_loop).
+  long drifts_in_force_loop() const { return drifts_in_loop_; }
   /// The near lists' margin: pairs closer than it beyond contact are in them (m).
   double near_margin() const { return kNearMarginOfSkin * skin_; }
   static constexpr double kNearMarginOfSkin = 0.25;
@@ -148,7 +161,8 @@ class Engine {
   void deserialize(const std::vector<double>& data);
 
  private:
-  void compute_forces(double dt);
+  /// drift: the step's first half kick in the loop, ahead of the rows (DriftAhead).
+  void compute_forces(double dt, bool drift = false);
   /// The near lists' springs and flags back into the neighbour list, where they are
   /// live (near_springs_live_); the state is the same, only where it is kept.
   void sync_near_springs() const;
@@ -189,6 +203,34 @@ class Engine {
   // per slot: what the contact kernel reads of the sphere (contact_batch.hpp, motion::),
   // written by the first half kick; not in checkpoints (the kick writes it anew)
   std::vector<double, AlignedAllocator<double>> motion_;
+  // An upper bound of the spheres' largest distance from their positions at the list's
+  // build (m): 0 at a build, the exact largest after each first half kick that checks it,
+  // else grown by each drift's largest step (and kDriftRounding of the skin for the
+  // rounding of the positions: enough for coordinates up to about a thousand metres).
+  double skin_drift_ = std::numeric_limits<double>::infinity();
+  static constexpr double kDriftRounding = 1e-9;
+  // the second half kick's forecast of the next step's first (half_kick.hpp): valid when
+  // skin_drift_ and that drift's largest step stay within half the skin, for that step
+  // if it takes the same dt on the same spheres with nothing written between
+  struct DriftForecast {
+    bool valid = false;
+    double dt = 0.0;
+    std::size_t spheres = 0;
+    double v2_max = 0.0;  ///< the next drift's largest speed squared
+    double bound = 0.0;   ///< skin_drift_ after it
+  } forecast_;
+  // per thread of the force loop, ascending: the slots of its chunk that rows of lower
+  // chunks read (the first half kick moves them before the loop, compute_forces); for
+  // early_threads_ threads and this list (0: to be found)
+  std::vector<std::vector<std::size_t>> early_;
+  int early_threads_ = 0;
+  void find_early_slots(const std::vector<std::size_t>& bounds);
+  /// The first slot of thread t's chunk in the force loop (of nthreads): equal shares of
+  /// the estimated work (estimate_row_work), not equal numbers of spheres.
+  std::size_t chunk_start(int t, int nthreads) const;
+  long drifts_in_loop_ = 0;
+  /// The half kick without a fluid (half_kick.hpp), on equal shares of the slots.
+  DriftSums kick_spheres(double half_dt, double dt, KickPart part);
   struct Spill {
     std::size_t slot;
     Vec3 force, torque;

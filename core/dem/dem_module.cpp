@@ -16,6 +16,10 @@ namespace demvof {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
+// The spheres, read only: the engine's writable access drops its forecast of the next
+// drift (Engine::particles), which reading them must not.
+const dem::ParticleArrays& spheres_of(const dem::Engine& engine) { return engine.particles(); }
+
 /// One value per particle type: the list key where given, else the scalar key's value.
 std::vector<double> per_type(const CaseParameters& p, const char* list_key, double fallback) {
   if (p.has(list_key)) return p.real_list(list_key);
@@ -382,13 +386,13 @@ void DemModule::add_walls() {
 std::string DemModule::description() const {
   const auto& s = engine_->settings();
   std::ostringstream d;
-  d << engine_->particles().size() << " spheres, Hertz-Mindlin, e " << s.particle_particle.restitution << ", mu_s "
+  d << spheres_of(*engine_).size() << " spheres, Hertz-Mindlin, e " << s.particle_particle.restitution << ", mu_s "
     << s.particle_particle.friction << ", mu_r " << s.particle_particle.rolling_friction << " ("
     << (s.rolling_model == dem::RollingModel::cdt ? "cdt" : s.rolling_model == dem::RollingModel::epsd ? "epsd" : "none")
     << "), walls";
   for (const auto& w : engine_->walls()) d << " " << w.name << (w.omega != 0.0 ? " (turning)" : "");
   d << ", dt " << dt_fraction_ << " x Rayleigh time ";
-  const double tr = engine_->particles().size() > 0 ? engine_->rayleigh_time() : types_rayleigh_time();
+  const double tr = spheres_of(*engine_).size() > 0 ? engine_->rayleigh_time() : types_rayleigh_time();
   d << tr << " s = " << dt_fraction_ * tr << " s";
   if (engine_->type_count() > 1) {
     d << "; " << engine_->type_count() << " types (d, rho, E):";
@@ -402,7 +406,7 @@ std::string DemModule::description() const {
 void DemModule::setup(State& state) {
   state_ = &state;
   state.particles = [this]() {
-    const auto& p = engine_->particles();
+    const auto& p = spheres_of(*engine_);
     ParticleView v;
     v.count = p.size();
     v.position = p.x;
@@ -487,7 +491,7 @@ double DemModule::substep_bound(const State&) const {
 TimeStepBound DemModule::own_bound() const {
   TimeStepBound b;
   // before the first drop of rain there are no particles: the bound is that of a sphere
-  const double tr = engine_->particles().size() > 0 ? engine_->rayleigh_time() : types_rayleigh_time();
+  const double tr = spheres_of(*engine_).size() > 0 ? engine_->rayleigh_time() : types_rayleigh_time();
   if (!std::isfinite(tr)) return b;
   b.target = dt_fraction_ * tr;
   b.safe = dem::Engine::kMaxRayleighFraction * tr;
@@ -512,7 +516,7 @@ double hash_uniform(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
 void DemModule::rain(double t_end) {
   const CaseParameters& p = params_;
   const long total = p.integer("insertion.count");
-  const long have = static_cast<long>(engine_->particles().size());
+  const long have = static_cast<long>(spheres_of(*engine_).size());
   const long due = std::min(total, static_cast<long>(std::floor(p.real("insertion.rain_rate") * t_end))) - have;
   if (due <= 0) return;
   const double d = largest_diameter(p), r = 0.5 * d;  // placement room of the largest type
@@ -525,8 +529,8 @@ void DemModule::rain(double t_end) {
   const auto seed = static_cast<std::uint64_t>(p.integer("insertion.seed"));
   // spheres near the plane that a new one must not overlap
   std::vector<Vec3> near;
-  const auto& x = engine_->particles().x;
-  for (std::size_t i = 0; i < engine_->particles().size(); ++i)
+  const auto& x = spheres_of(*engine_).x;
+  for (std::size_t i = 0; i < spheres_of(*engine_).size(); ++i)
     if (std::abs(x[3 * i + 2] - z) < d) near.emplace_back(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
   for (long k = 0; k < due; ++k) {
     const auto id = static_cast<std::uint64_t>(have + k);
@@ -563,7 +567,7 @@ void DemModule::advance(State& state, double dt) {
   engine_->step(dt);
   ++steps_taken_;
   // Failure is detected, not hidden: a non-finite position or velocity stops the run.
-  const auto& p = engine_->particles();
+  const auto& p = spheres_of(*engine_);
   const long n = static_cast<long>(p.x.size());
   long bad = -1;
 #pragma omp parallel for reduction(max : bad) if (n >= 3 * dem::kParallelParticles)
@@ -579,7 +583,7 @@ void DemModule::advance(State& state, double dt) {
 }
 
 void DemModule::diagnostics(const State&, Diagnostics& out) const {
-  const auto& p = engine_->particles();
+  const auto& p = spheres_of(*engine_);
   const std::size_t n = p.size();
   double m = 0.0, mv[3] = {0, 0, 0}, mz = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -598,6 +602,8 @@ void DemModule::diagnostics(const State&, Diagnostics& out) const {
   out.emplace_back("wall_contacts", static_cast<double>(st.wall_contacts));
   out.emplace_back("max_overlap", st.max_overlap);
   out.emplace_back("neighbor_builds", static_cast<double>(engine_->neighbor_builds()));
+  // steps so far whose first half kick ran in the force loop (the rest: before it)
+  out.emplace_back("drifts_in_force_loop", static_cast<double>(engine_->drifts_in_force_loop()));
   // the particles' moment on each turning wall about its axis (on the impeller: the
   // torque the particles add to the drive)
   const auto& walls = engine_->walls();

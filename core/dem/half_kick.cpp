@@ -15,10 +15,11 @@ namespace {
 
 // One loop for both builds, vectorised over the slots (omp simd) where the compiler can.
 // The file is compiled with -ffp-contract=off: a multiply and an add stay two roundings,
-// as in the plain build, so that both give the same bits. Drift: the first half kick.
-template <bool Drift, bool Check, bool Periodic>
+// as in the plain build, so that both give the same bits. Drift: the first half kick;
+// Forecast: the second, then the next first's velocities and their largest speed.
+template <bool Drift, bool Check, bool Periodic, bool Forecast>
 [[gnu::always_inline]] inline DriftSums kick_slots(const HalfKick& k, std::size_t lo, std::size_t hi, double half_dt, double dt) {
-  static_assert(Drift || !Check);
+  static_assert(!(Drift && Forecast) && (Drift || !Check));
   double* __restrict const x = k.x;
   double* __restrict const v = k.v;
   double* __restrict const w = k.w;
@@ -31,8 +32,8 @@ template <bool Drift, bool Check, bool Periodic>
   const double limit2 = k.moved_limit2;
   const PeriodicBox box = k.box;
   int moved = 0;
-  double v2_max = 0.0;
-#pragma omp simd reduction(| : moved) reduction(max : v2_max)
+  double v2_max = 0.0, r2_max = 0.0;
+#pragma omp simd reduction(| : moved) reduction(max : v2_max, r2_max)
   for (std::size_t i = lo; i < hi; ++i) {
     const double im = half_dt / mass[i], iI = half_dt / inertia[i];
     const std::size_t b = 3 * i;
@@ -41,6 +42,10 @@ template <bool Drift, bool Check, bool Periodic>
     const double v0 = v[b] + dv0, v1 = v[b + 1] + dv1, v2 = v[b + 2] + dv2;
     v[b] = v0, v[b + 1] = v1, v[b + 2] = v2;
     w[b] = w[b] + dw0, w[b + 1] = w[b + 1] + dw1, w[b + 2] = w[b + 2] + dw2;
+    if constexpr (Forecast) {  // the same forces again
+      const double u0 = v0 + dv0, u1 = v1 + dv1, u2 = v2 + dv2;
+      v2_max = std::max(v2_max, u0 * u0 + u1 * u1 + u2 * u2);
+    }
     if constexpr (Drift) {
       const double x1 = x[b] + dt * v0, x2 = x[b + 1] + dt * v1, x3 = x[b + 2] + dt * v2;
       x[b] = x1, x[b + 1] = x2, x[b + 2] = x3;
@@ -54,18 +59,28 @@ template <bool Drift, bool Check, bool Periodic>
       if constexpr (Check) {
         double r[3] = {x1 - x0[b], x2 - x0[b + 1], x3 - x0[b + 2]};
         if constexpr (Periodic) box.nearest_image(r);
-        moved |= r[0] * r[0] + r[1] * r[1] + r[2] * r[2] > limit2 ? 1 : 0;
+        const double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        moved |= r2 > limit2 ? 1 : 0;
+        r2_max = std::max(r2_max, r2);
       }
     }
   }
-  return {moved != 0, v2_max};
+  return {moved != 0, v2_max, r2_max};
 }
 
 // The variants as one switch, for the plain build (the AVX-512 one has its own)
 DriftSums kick_variant(const HalfKick& k, std::size_t lo, std::size_t hi, double half_dt, double dt, KickPart part) {
-  if (part == KickPart::second) return kick_slots<false, false, false>(k, lo, hi, half_dt, dt);
-  if (!k.x_at_build) return kick_slots<true, false, false>(k, lo, hi, half_dt, dt);
-  return k.box.any() ? kick_slots<true, true, true>(k, lo, hi, half_dt, dt) : kick_slots<true, true, false>(k, lo, hi, half_dt, dt);
+  const bool periodic = k.box.any();
+  switch (part) {
+    case KickPart::second:
+      return kick_slots<false, false, false, false>(k, lo, hi, half_dt, dt);
+    case KickPart::second_forecast:
+      return kick_slots<false, false, false, true>(k, lo, hi, half_dt, dt);
+    case KickPart::first:
+      break;
+  }
+  if (!k.x_at_build) return kick_slots<true, false, false, false>(k, lo, hi, half_dt, dt);
+  return periodic ? kick_slots<true, true, true, false>(k, lo, hi, half_dt, dt) : kick_slots<true, true, false, false>(k, lo, hi, half_dt, dt);
 }
 
 #if defined(__x86_64__)
@@ -127,7 +142,7 @@ DEMVOF_AVX512 void store_records(double* rec, __m512d dv0, __m512d dv1, __m512d 
 // The half kick eight slots at a time, from lo (the rest in plain code): the same
 // operations as kick_slots, written out, since GCC's own vectorisation of that loop
 // stored the records one value at a time through the stack (slower than scalar code).
-template <bool Drift, bool Check>
+template <bool Drift, bool Check, bool Forecast>
 __attribute__((DEMVOF_AVX512_TARGET)) DriftSums kick_avx512(const HalfKick& k, std::size_t lo, std::size_t hi, double half_dt,
                                                            double dt) {
   // the arrays as locals: the intrinsics' stores may alias anything, the struct's
@@ -146,7 +161,7 @@ __attribute__((DEMVOF_AVX512_TARGET)) DriftSums kick_avx512(const HalfKick& k, s
   const __m512i spread1 = _mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5);
   const __m512i spread2 = _mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7);
   const __m512d h = _mm512_set1_pd(half_dt), step = _mm512_set1_pd(dt), limit2 = _mm512_set1_pd(k.moved_limit2);
-  __m512d v2_max = _mm512_setzero_pd();
+  __m512d v2_max = _mm512_setzero_pd(), r2_max = _mm512_setzero_pd();
   __mmask8 moved = 0;
   std::size_t i = lo;
   for (; i + 8 <= hi; i += 8) {
@@ -167,6 +182,8 @@ __attribute__((DEMVOF_AVX512_TARGET)) DriftSums kick_avx512(const HalfKick& k, s
     _mm512_storeu_pd(a_w + b, _mm512_add_pd(_mm512_loadu_pd(a_w + b), dw0));
     _mm512_storeu_pd(a_w + b + 8, _mm512_add_pd(_mm512_loadu_pd(a_w + b + 8), dw1));
     _mm512_storeu_pd(a_w + b + 16, _mm512_add_pd(_mm512_loadu_pd(a_w + b + 16), dw2));
+    if constexpr (Forecast)  // the same forces again
+      v2_max = _mm512_max_pd(squared_norms(_mm512_add_pd(v0, dv0), _mm512_add_pd(v1, dv1), _mm512_add_pd(v2, dv2)), v2_max);
     if constexpr (Drift) {
       const __m512d x0 = _mm512_add_pd(_mm512_loadu_pd(a_x + b), _mm512_mul_pd(step, v0));
       const __m512d x1 = _mm512_add_pd(_mm512_loadu_pd(a_x + b + 8), _mm512_mul_pd(step, v1));
@@ -179,25 +196,32 @@ __attribute__((DEMVOF_AVX512_TARGET)) DriftSums kick_avx512(const HalfKick& k, s
         const __m512d r0 = _mm512_sub_pd(x0, _mm512_loadu_pd(a_x0 + b));
         const __m512d r1 = _mm512_sub_pd(x1, _mm512_loadu_pd(a_x0 + b + 8));
         const __m512d r2 = _mm512_sub_pd(x2, _mm512_loadu_pd(a_x0 + b + 16));
-        moved |= _mm512_cmp_pd_mask(squared_norms(r0, r1, r2), limit2, _CMP_GT_OQ);
+        const __m512d d2 = squared_norms(r0, r1, r2);
+        moved |= _mm512_cmp_pd_mask(d2, limit2, _CMP_GT_OQ);
+        r2_max = _mm512_max_pd(d2, r2_max);
       }
     }
   }
-  DriftSums sums = kick_slots<Drift, Check, false>(k, i, hi, half_dt, dt);
-  if constexpr (Drift) {
-    alignas(64) double lanes[8];
-    _mm512_store_pd(lanes, v2_max);
-    for (double s2 : lanes) sums.v2_max = std::max(sums.v2_max, s2);
-    sums.moved = sums.moved || moved != 0;
-  }
+  DriftSums sums = kick_slots<Drift, Check, false, Forecast>(k, i, hi, half_dt, dt);
+  alignas(64) double lanes[16];
+  _mm512_store_pd(lanes, v2_max), _mm512_store_pd(lanes + 8, r2_max);
+  for (int l = 0; l < 8; ++l) sums.v2_max = std::max(sums.v2_max, lanes[l]), sums.r2_max = std::max(sums.r2_max, lanes[8 + l]);
+  sums.moved = sums.moved || moved != 0;
   return sums;
 }
 
 // the variants (no periodic sides where the skin is checked: their nearest images stay
 // in plain code)
 DriftSums half_kick_avx512(const HalfKick& k, std::size_t lo, std::size_t hi, double half_dt, double dt, KickPart part) {
-  if (part == KickPart::second) return kick_avx512<false, false>(k, lo, hi, half_dt, dt);
-  return k.x_at_build ? kick_avx512<true, true>(k, lo, hi, half_dt, dt) : kick_avx512<true, false>(k, lo, hi, half_dt, dt);
+  switch (part) {
+    case KickPart::second:
+      return kick_avx512<false, false, false>(k, lo, hi, half_dt, dt);
+    case KickPart::second_forecast:
+      return kick_avx512<false, false, true>(k, lo, hi, half_dt, dt);
+    case KickPart::first:
+      break;
+  }
+  return k.x_at_build ? kick_avx512<true, true, false>(k, lo, hi, half_dt, dt) : kick_avx512<true, false, false>(k, lo, hi, half_dt, dt);
 }
 #undef DEMVOF_AVX512
 #undef DEMVOF_AVX512_TARGET
@@ -216,6 +240,25 @@ DriftSums half_kick(const HalfKick& k, std::size_t lo, std::size_t hi, double ha
   if (has_avx512() && !(checked && k.box.any())) return half_kick_avx512(k, lo, hi, half_dt, dt, part);
 #endif
   return half_kick_portable(k, lo, hi, half_dt, dt, part);
+}
+
+void DriftAhead::move(std::size_t lo, std::size_t hi) const {
+  if (lo >= hi) return;
+  half_kick(kick, lo, hi, half_dt, dt, KickPart::first);
+  if (wrap)
+    for (std::size_t i = lo; i < hi; ++i) box.wrap(kick.x + 3 * i);
+}
+
+void DriftAhead::move_down_to(std::size_t i) {
+  const std::size_t lo = std::max(floor, i / kBlock * kBlock);
+  std::size_t hi = done;
+  for (; early_left > 0 && early[early_left - 1] >= lo; --early_left) {  // around the early slots
+    const std::size_t e = early[early_left - 1];
+    move(e + 1, hi);
+    hi = e;
+  }
+  move(lo, hi);
+  done = lo;
 }
 
 }  // namespace demvof::dem

@@ -27,6 +27,7 @@ std::size_t walk_near_pairs_scalar(const NearWalk& w, std::size_t m, std::size_t
     int n_lost = 0;
     for (; m < m_end; ++m) {
       const std::size_t i = w.slot[m], j = w.partner[m];
+      w.reach(i);
       while (next_row > i) w.start_row(--next_row);
       double r[3] = {w.x[3 * i] - w.x[3 * j], w.x[3 * i + 1] - w.x[3 * j + 1], w.x[3 * i + 2] - w.x[3 * j + 2]};
       if (w.periodic) w.box.nearest_image(r);
@@ -92,6 +93,7 @@ __attribute__((DEMVOF_AVX512_TARGET)) std::size_t walk_avx512(const NearWalk& w,
     __builtin_prefetch(w.partner + m + kListAhead);
     __builtin_prefetch(w.slot + m + kListAhead);
     __builtin_prefetch(w.holds + m + kListAhead, 1);
+    w.reach(w.slot[m + n - 1]);
     for (const std::size_t last = w.slot[m + n - 1]; next_row > last;) {
       w.start_row(--next_row);
       // a row's motion record and position some rows ahead (the rows run downwards)

@@ -16,6 +16,7 @@
 #include <cstdint>
 
 #include "dem/contact_batch.hpp"
+#include "dem/half_kick.hpp"
 #include "dem/periodic_box.hpp"
 
 namespace demvof::dem {
@@ -42,9 +43,17 @@ struct NearWalk {
   double* force = nullptr;
   double* torque = nullptr;
   double gravity[3] = {0.0, 0.0, 0.0};
+  /// The step's first half kick, done ahead of the rows (null: done before the loop).
+  DriftAhead* drift = nullptr;
 
+  /// Before rows down to i start (and their spheres and partners are read): with drift,
+  /// their spheres kicked and drifted (the kick reads the last step's forces, which the
+  /// rows' start then clears).
+  void reach(std::size_t i) const {
+    if (drift) drift->reach(i);
+  }
   /// Start the sums of row i (before anything adds to them: a pair's reaction goes to
-  /// its higher slot, whose row has then started).
+  /// its higher slot, whose row has then started); reach(i) first.
   void start_row(std::size_t i) const {
     const double mass = motion[motion::kStride * i + motion::kRecordMass];
     for (int q = 0; q < 3; ++q) force[3 * i + q] = mass * gravity[q], torque[3 * i + q] = 0.0;
