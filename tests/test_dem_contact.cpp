@@ -9,6 +9,7 @@
 #include <cstring>
 #include <cstdint>
 #include <tuple>
+#include <utility>
 #include <vector>
 #include <cstdio>
 #include <random>
@@ -118,6 +119,31 @@ TEST(DemContact, TwoSpheresRestitutionWithinTwoPercentAtEveryArrivalPhase) {
       EXPECT_NEAR(pair_restitution(e, frac, gap), e, 0.02 * e) << "e = " << e << ", gap " << gap;
     });
   }
+}
+
+TEST(DemContact, SpheresWhoseMassesWereChangedKeepTheirRestitution) {
+  // The AVX-512 kernel computes mass and inertia from the radii where every sphere's are
+  // add()'s (found at each build); a mass changed since, through the writable
+  // particles(), must be the one the dashpot sees: with the radii's masses (a third of
+  // sphere 1's here) the restitution comes out 14 % high.
+  Engine eng(settings(0.5, 0.3, 0.0));
+  eng.add(Vec3(-kR - 5e-8, 0, 0), kR, 0, 0, Vec3(0.5, 0, 0));
+  eng.add(Vec3(kR + 5e-8, 0, 0), kR, 1, 0, Vec3(-0.5, 0, 0));
+  const double dt = Engine::default_rayleigh_fraction(0.5) * eng.rayleigh_time();
+  eng.prepare(dt);
+  auto& p = eng.particles();
+  p.mass[1] *= 3.0, p.inertia[1] *= 3.0;
+  const double momentum = p.mass[0] * p.v[0] + p.mass[1] * p.v[3];
+  bool touched = false;
+  for (int s = 0; s < 100000; ++s) {
+    eng.step(dt);
+    touched = touched || eng.stats().contacts > 0;
+    if (touched && eng.stats().contacts == 0) break;
+  }
+  ASSERT_TRUE(touched);
+  const auto& q = std::as_const(eng).particles();
+  EXPECT_NEAR(q.v[3] - q.v[0], 0.5, 0.02 * 0.5);
+  EXPECT_NEAR(q.mass[0] * q.v[0] + q.mass[1] * q.v[3], momentum, 1e-12 * std::abs(q.mass[0] * 0.5));
 }
 
 TEST(DemContact, HertzContactDurationWithinTwoPercent) {
@@ -572,7 +598,7 @@ namespace {
 // Explicit: the kernel in AVX-512 vectors (one type), its roots and reciprocals from
 // Newton's method.
 template <RollingModel Model, bool OneType, bool Explicit = false>
-void compare_batch_with_scalar(std::uint64_t seed, int count) {
+void compare_batch_with_scalar(std::uint64_t seed, int count, bool masses_from_radii = false) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
   const auto constants = two_constant_sets(Model, 9e6, 3.1e6);
@@ -630,6 +656,7 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
     for (std::size_t c = 0; c < 3; ++c)
       m[motion::kRecordDvEnd + c] = dv_end[3 * sl + c], m[motion::kRecordDwEnd + c] = dw_end[3 * sl + c];
     m[motion::kRecordMass] = mass[sl], m[motion::kRecordInertia] = inertia[sl];
+    if (masses_from_radii) m[motion::kRecordMass] = m[motion::kRecordInertia] = std::nan("");  // must not be read
   }
   // fewer contacts than the batch holds, and not a multiple of the vector width: the
   // kernel pads the lanes up to one
@@ -637,6 +664,7 @@ void compare_batch_with_scalar(std::uint64_t seed, int count) {
   SphereState state;
   state.v = v.data(), state.w = w.data(), state.motion = records.data();
   state.constants = constants.data();
+  if (masses_from_radii) state.mass_per_cubed_radius = 2500 * 4.19;  // the masses above: ((c R) R) R
   static_assert(OneType || !Explicit);
   const double overlap_ratio = Explicit ? hertz_mindlin_batch_avx512(b, state, dt, 1.0 / dt, Model)
                                         : hertz_mindlin_batch<Model, OneType>(b, state, dt, 1.0 / dt);
@@ -765,12 +793,14 @@ TEST(DemContact, TheBatchedKernelAgreesWithTheScalarOne) {
 
 TEST(DemContact, TheAvx512KernelAgreesWithTheScalarOne) {
   if (!avx512_contact_kernel_built || !has_avx512()) GTEST_SKIP() << "no AVX-512 here";
-  for (int count : {PairBatch::kSize, PairBatch::kSize - 3})
-    for (std::uint64_t seed : {1, 2, 3, 4, 5, 6}) {
-      compare_batch_with_scalar<RollingModel::none, true, true>(seed, count);
-      compare_batch_with_scalar<RollingModel::cdt, true, true>(seed, count);
-      compare_batch_with_scalar<RollingModel::epsd, true, true>(seed, count);
-    }
+  // (and with the masses and inertias computed from the radii: the records' then poisoned)
+  for (bool from_radii : {false, true})
+    for (int count : {PairBatch::kSize, PairBatch::kSize - 3})
+      for (std::uint64_t seed : {1, 2, 3, 4, 5, 6}) {
+        compare_batch_with_scalar<RollingModel::none, true, true>(seed, count, from_radii);
+        compare_batch_with_scalar<RollingModel::cdt, true, true>(seed, count, from_radii);
+        compare_batch_with_scalar<RollingModel::epsd, true, true>(seed, count, from_radii);
+      }
 }
 
 TEST(DemContact, ABatchCarriesItsUnevaluatedContactsOverInOrder) {

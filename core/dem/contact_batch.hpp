@@ -40,6 +40,11 @@ struct SphereState {
   const double* w = nullptr;
   const double* motion = nullptr;   ///< per slot: motion::kStride values (layout above)
   const PairConstants* constants = nullptr;  ///< per pair of types
+  /// Non-zero where every sphere's mass and inertia are those add() gives its radius,
+  /// m = ((c R) R) R and I = ((0.4 m) R) R with this c = rho 4/3 pi (Engine::rebuild): the
+  /// AVX-512 kernel then computes them from the batch's radii, the same bits, instead of
+  /// gathering them.
+  double mass_per_cubed_radius = 0.0;
 };
 
 struct PairBatch {
@@ -388,7 +393,7 @@ template <RollingModel Model, bool OneType, class Math = LaneMath>
     static_assert(OneType && PairBatch::kLanes % Math::kLanes == 0);
     typename Math::V overlap_ratio = Math::splat(0.0);
     for (int b = 0; b < count; b += Math::kLanes) {
-      const auto sphere_i = Math::sphere_values(s, p.slot_i + b), sphere_j = Math::sphere_values(s, p.slot_j + b);
+      const auto sphere_i = Math::sphere_values(s, p.slot_i + b, p.ri + b), sphere_j = Math::sphere_values(s, p.slot_j + b, p.rj + b);
       overlap_ratio = Math::max(overlap_ratio, pair_lanes<Model, Math>(p, first, b, dt, inv_dt, sphere_i, sphere_j));
     }
     return Math::largest(overlap_ratio);

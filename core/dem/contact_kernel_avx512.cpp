@@ -49,19 +49,25 @@ struct Avx512Math {
   /// The lanes' spheres' values (motion::kV ...) gathered from the particle arrays and
   /// the motion records: the load ports take them, where the transposes of the other
   /// kernel (transpose_motion) were shuffles on the port the arithmetic also needs.
+  /// Mass and inertia are computed from the radii instead where the engine says they are
+  /// the radii's (SphereState::mass_per_cubed_radius): four gathers of 28 fewer.
   struct Spheres {
     const SphereState* s;
     __m512i at3, at8;  // the slots times 3 (v, w) and times motion::kStride
+    const double* radius;  // the lanes' radii in the batch
+    V mass() const { return ((s->mass_per_cubed_radius * load(radius)) * load(radius)) * load(radius); }
     V operator()(std::size_t c) const {
       using namespace motion;
+      if (s->mass_per_cubed_radius != 0.0 && c == kMass) return mass();
+      if (s->mass_per_cubed_radius != 0.0 && c == kInertia) return ((0.4 * mass()) * load(radius)) * load(radius);
       const double* base = c < kW ? s->v + c : c < kRecord ? s->w + (c - kW) : s->motion + (c - kRecord);
       return reinterpret_cast<V>(_mm512_i64gather_pd(c < kRecord ? at3 : at8, base, 8));
     }
   };
-  static Spheres sphere_values(const SphereState& s, const std::size_t* slots) {
+  static Spheres sphere_values(const SphereState& s, const std::size_t* slots, const double* radii) {
     static_assert(motion::kStride == 8);
     const __m512i i = _mm512_load_si512(slots);  // the batch's lanes: 64-byte aligned
-    return {&s, _mm512_add_epi64(_mm512_slli_epi64(i, 1), i), _mm512_slli_epi64(i, 3)};
+    return {&s, _mm512_add_epi64(_mm512_slli_epi64(i, 1), i), _mm512_slli_epi64(i, 3), radii};
   }
 };
 

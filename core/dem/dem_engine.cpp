@@ -101,10 +101,18 @@ Engine::Engine(EngineSettings s) : s_(s) {
   list_.set_history_stride(s.rolling_model == RollingModel::epsd ? kHistory : kTangentialHistory);
 }
 
+namespace {
+// A sphere's mass and moment of inertia (the AVX-512 kernel computes them so too, in this
+// order of operations, where they are these: Engine::find_mass_formula)
+double mass_per_cubed_radius(double density) { return density * 4.0 / 3.0 * 3.14159265358979323846; }
+double sphere_mass(double density, double radius) { return mass_per_cubed_radius(density) * radius * radius * radius; }
+double sphere_inertia(double mass, double radius) { return 0.4 * mass * radius * radius; }
+}  // namespace
+
 std::size_t Engine::add(const Vec3& x, double radius, double id, double band, const Vec3& v, int type) {
   if (type < 0 || type >= type_count()) throw std::invalid_argument("DEM: particle type out of range");
-  const double mass = material(type).density * 4.0 / 3.0 * 3.14159265358979323846 * radius * radius * radius;
-  const std::size_t slot = p_.append(x.data(), v.data(), radius, mass, 0.4 * mass * radius * radius, id, band);
+  const double mass = sphere_mass(material(type).density, radius);
+  const std::size_t slot = p_.append(x.data(), v.data(), radius, mass, sphere_inertia(mass, radius), id, band);
   p_.type[slot] = type;
   if (prepared_) {
     // added during the run (rain): no wall history yet; the list is rebuilt on the next
@@ -214,6 +222,7 @@ void Engine::rebuild() {
     rebuilds_since_reorder_ = 0;
   }
   list_.build(p_, skin_, previous);
+  find_mass_formula();
   skin_drift_ = 0.0;    // every sphere at its build position
   near_valid_ = false;  // made anew from the new list
   find_wall_candidates();
@@ -244,6 +253,17 @@ void Engine::find_early_slots(const std::vector<std::size_t>& bounds) {
     std::sort(e.begin(), e.end());
     e.erase(std::unique(e.begin(), e.end()), e.end());
   }
+}
+
+void Engine::find_mass_formula() {
+  mass_per_cubed_radius_ = 0.0;
+  if (type_count() != 1) return;
+  const double c = mass_per_cubed_radius(materials_[0].density);
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const double r = p_.radius[i], m = sphere_mass(materials_[0].density, r);
+    if (p_.mass[i] != m || p_.inertia[i] != sphere_inertia(m, r)) return;
+  }
+  mass_per_cubed_radius_ = c;
 }
 
 void Engine::estimate_row_work() {
@@ -466,6 +486,7 @@ void Engine::compute_forces(double dt, bool drift) {
     // where the batch kernels read the spheres and the pair constants
     SphereState state;
     state.v = p_.v.data(), state.w = p_.w.data(), state.motion = motion_.data();
+    state.mass_per_cubed_radius = mass_per_cubed_radius_;
     state.constants = pp_.data();
     // evaluate the gathered contacts and scatter their forces: onto i (this chunk's) and
     // the partner j, directly in this chunk, else through the spill list
@@ -983,6 +1004,7 @@ void Engine::deserialize(const std::vector<double>& d) {
   wall_candidates_.clear();  // found again from the list's build positions
   near_valid_ = false;       // and the near lists from the positions
   estimate_row_work();       // and so is the threads' split
+  find_mass_formula();
   // walls in contact: those with a non-zero history (clearing a zero one is a no-op, so
   // this reproduces the uninterrupted run exactly)
   wall_mask_.assign(n, 0);

@@ -108,9 +108,11 @@ class Engine {
   bool fluid_coupled() const { return fluid_coupled_; }
 
   /// Writable: what is written may change the next step's drift, so the last step's
-  /// forecast of it is dropped (the next step kicks before its force loop).
+  /// forecast of it is dropped (the next step kicks before its force loop), and the
+  /// masses, so the contact kernel gathers them until the next build.
   ParticleArrays& particles() {
     forecast_.valid = false;
+    mass_per_cubed_radius_ = 0.0;  // (masses may change: looked at again at the next build)
     return p_;
   }
   const ParticleArrays& particles() const { return p_; }
@@ -229,6 +231,10 @@ class Engine {
   /// the estimated work (estimate_row_work), not equal numbers of spheres.
   std::size_t chunk_start(int t, int nthreads) const;
   long drifts_in_loop_ = 0;
+  // one type, and every sphere's mass and inertia add()'s for its radius: the density's
+  // 4/3 pi rho (SphereState::mass_per_cubed_radius), else 0; found at each build
+  double mass_per_cubed_radius_ = 0.0;
+  void find_mass_formula();
   /// The half kick without a fluid (half_kick.hpp), on equal shares of the slots.
   DriftSums kick_spheres(double half_dt, double dt, KickPart part);
   struct Spill {
