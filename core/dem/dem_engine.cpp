@@ -418,20 +418,10 @@ void Engine::compute_forces(double dt, bool drift) {
     // that ends the single below.
     DriftAhead ahead;
     if (drift) {
-      HalfKick& k = ahead.kick;
-      k.x = p_.x.data(), k.v = p_.v.data(), k.w = p_.w.data(), k.f = p_.f.data(), k.t = p_.t.data();
-      k.mass = p_.mass.data(), k.inertia = p_.inertia.data(), k.motion = motion_.data();
+      ahead.kick = kick_arrays();
       ahead.half_dt = 0.5 * dt, ahead.dt = dt, ahead.wrap = s_.periodic.any(), ahead.box = s_.periodic;
       if (early_threads_ == nthreads) {
-        const auto& early = early_[static_cast<std::size_t>(tid)];
-        for (std::size_t e = 0; e < early.size();) {  // in runs of consecutive slots
-          std::size_t run = e + 1;
-          while (run < early.size() && early[run] == early[run - 1] + 1) ++run;
-          ahead.move(early[e], early[run - 1] + 1);
-          e = run;
-        }
-        ahead.early = early.data(), ahead.early_left = early.size();
-        ahead.floor = lo, ahead.done = hi;
+        ahead.begin(early_[static_cast<std::size_t>(tid)], lo, hi);
       } else {  // (a team other than foreseen: the whole chunk now)
         ahead.move(lo, hi);
       }
@@ -810,11 +800,16 @@ bool Engine::kick(double half_dt, double dt) {
   return Drift && (!listed || moved != 0);
 }
 
-DriftSums Engine::kick_spheres(double half_dt, double dt, KickPart part) {
-  const long n = static_cast<long>(p_.size());
+HalfKick Engine::kick_arrays() {
   HalfKick k;
   k.x = p_.x.data(), k.v = p_.v.data(), k.w = p_.w.data(), k.f = p_.f.data(), k.t = p_.t.data();
   k.mass = p_.mass.data(), k.inertia = p_.inertia.data(), k.motion = motion_.data();
+  return k;
+}
+
+DriftSums Engine::kick_spheres(double half_dt, double dt, KickPart part) {
+  const long n = static_cast<long>(p_.size());
+  HalfKick k = kick_arrays();
   if (list_.built_for(p_)) k.x_at_build = list_.positions_at_build().data(), k.moved_limit2 = 0.25 * list_.skin() * list_.skin();
   k.box = list_.box();
   int moved = 0;

@@ -235,6 +235,8 @@ class Engine {
   // 4/3 pi rho (SphereState::mass_per_cubed_radius), else 0; found at each build
   double mass_per_cubed_radius_ = 0.0;
   void find_mass_formula();
+  /// What the half kicks read and write: the particle arrays and the motion records.
+  HalfKick kick_arrays();
   /// The half kick without a fluid (half_kick.hpp), on equal shares of the slots.
   DriftSums kick_spheres(double half_dt, double dt, KickPart part);
   struct Spill {

@@ -68,27 +68,11 @@ template <bool Drift, bool Check, bool Periodic, bool Forecast>
   return {moved != 0, v2_max, r2_max};
 }
 
-// The variants as one switch, for the plain build (the AVX-512 one has its own)
-DriftSums kick_variant(const HalfKick& k, std::size_t lo, std::size_t hi, double half_dt, double dt, KickPart part) {
-  const bool periodic = k.box.any();
-  switch (part) {
-    case KickPart::second:
-      return kick_slots<false, false, false, false>(k, lo, hi, half_dt, dt);
-    case KickPart::second_forecast:
-      return kick_slots<false, false, false, true>(k, lo, hi, half_dt, dt);
-    case KickPart::first:
-      break;
-  }
-  if (!k.x_at_build) return kick_slots<true, false, false, false>(k, lo, hi, half_dt, dt);
-  return periodic ? kick_slots<true, true, true, false>(k, lo, hi, half_dt, dt) : kick_slots<true, true, false, false>(k, lo, hi, half_dt, dt);
-}
-
 #if defined(__x86_64__)
 // GCC 12's AVX-512 headers leave the unused lanes' source of some intrinsics undefined on
 // purpose (_mm512_undefined_*), which -Wmaybe-uninitialized reports at each use
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#define DEMVOF_AVX512_TARGET target("avx512f,avx512dq,avx512bw,avx512vl")
 #define DEMVOF_AVX512 __attribute__((DEMVOF_AVX512_TARGET, always_inline)) inline
 
 // Eight slots' three components, as they lie (a0 a1 a2: x0 y0 z0 x1 ... z7), into one
@@ -224,15 +208,25 @@ DriftSums half_kick_avx512(const HalfKick& k, std::size_t lo, std::size_t hi, do
   return k.x_at_build ? kick_avx512<true, true, false>(k, lo, hi, half_dt, dt) : kick_avx512<true, false, false>(k, lo, hi, half_dt, dt);
 }
 #undef DEMVOF_AVX512
-#undef DEMVOF_AVX512_TARGET
 #pragma GCC diagnostic pop
 #endif
 
 }  // namespace
 
 DriftSums half_kick_portable(const HalfKick& k, std::size_t lo, std::size_t hi, double half_dt, double dt, KickPart part) {
-  return kick_variant(k, lo, hi, half_dt, dt, part);
+  const bool periodic = k.box.any();
+  switch (part) {
+    case KickPart::second:
+      return kick_slots<false, false, false, false>(k, lo, hi, half_dt, dt);
+    case KickPart::second_forecast:
+      return kick_slots<false, false, false, true>(k, lo, hi, half_dt, dt);
+    case KickPart::first:
+      break;
+  }
+  if (!k.x_at_build) return kick_slots<true, false, false, false>(k, lo, hi, half_dt, dt);
+  return periodic ? kick_slots<true, true, true, false>(k, lo, hi, half_dt, dt) : kick_slots<true, true, false, false>(k, lo, hi, half_dt, dt);
 }
+
 
 DriftSums half_kick(const HalfKick& k, std::size_t lo, std::size_t hi, double half_dt, double dt, KickPart part) {
 #if defined(__x86_64__)
@@ -247,6 +241,17 @@ void DriftAhead::move(std::size_t lo, std::size_t hi) const {
   half_kick(kick, lo, hi, half_dt, dt, KickPart::first);
   if (wrap)
     for (std::size_t i = lo; i < hi; ++i) box.wrap(kick.x + 3 * i);
+}
+
+void DriftAhead::begin(const std::vector<std::size_t>& early_slots, std::size_t lo, std::size_t hi) {
+  for (std::size_t e = 0; e < early_slots.size();) {
+    std::size_t run = e + 1;
+    while (run < early_slots.size() && early_slots[run] == early_slots[run - 1] + 1) ++run;
+    move(early_slots[e], early_slots[run - 1] + 1);
+    e = run;
+  }
+  early = early_slots.data(), early_left = early_slots.size();
+  floor = lo, done = hi;
 }
 
 void DriftAhead::move_down_to(std::size_t i) {

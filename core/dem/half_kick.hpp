@@ -9,6 +9,7 @@
 #include "dem/periodic_box.hpp"
 
 #include <cstddef>
+#include <vector>
 
 namespace demvof::dem {
 
@@ -65,6 +66,9 @@ struct DriftAhead {
   bool wrap = false;                    ///< periodic sides: positions back into the box
   PeriodicBox box;
 
+  /// For the chunk [lo, hi): its early slots (ascending) moved now, in runs of
+  /// consecutive slots, and the rest left to reach().
+  void begin(const std::vector<std::size_t>& early_slots, std::size_t lo, std::size_t hi);
   void reach(std::size_t i) {
     if (i < done && i >= floor) move_down_to(i);
   }

@@ -51,8 +51,6 @@ std::size_t walk_near_pairs_scalar(const NearWalk& w, std::size_t m, std::size_t
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 namespace {
-// the units has_avx512() checks for
-#define DEMVOF_AVX512_TARGET target("avx512f,avx512dq,avx512bw,avx512vl")
 #define DEMVOF_AVX512 __attribute__((DEMVOF_AVX512_TARGET, always_inline)) inline
 
 // r turned into its nearest image along an axis of period `length`: r - L round(r / L),
@@ -154,7 +152,6 @@ __attribute__((DEMVOF_AVX512_TARGET)) std::size_t walk_avx512(const NearWalk& w,
   b.count = q;
   return m;
 }
-#undef DEMVOF_AVX512_TARGET
 }  // namespace
 #pragma GCC diagnostic pop
 
