@@ -94,7 +94,7 @@ nlohmann::json bench_dem(long n, int steps, bool bed, const std::string& bed_sta
     bed_reused = true;
   } else if (bed) {
     for (int chunk = 0; chunk < 60 && (chunk < 5 || eng.rms_speed() > 0.005); ++chunk)
-      for (int i = 0; i < 2000; ++i, ++settle_steps) eng.step(2e-5);
+      eng.run(2000, 2e-5), settle_steps += 2000;
     if (!bed_state.empty()) {
       const auto d = eng.serialize();
       std::ofstream out(bed_state, std::ios::binary);
@@ -103,10 +103,10 @@ nlohmann::json bench_dem(long n, int steps, bool bed, const std::string& bed_sta
     }
   }
   const long builds_before = eng.neighbor_builds(), near_before = eng.near_list_builds();
-  const long in_loop_before = eng.drifts_in_force_loop();
+  const long in_loop_before = eng.drifts_in_force_loop(), fused_before = eng.fused_half_kicks();
   const double cpu0 = process_cpu_seconds();
   const auto t0 = Clock::now();
-  for (int i = 0; i < steps; ++i) eng.step(5e-6);
+  eng.run(steps, 5e-6);  // (as many step() calls, the same bits)
   const double wall = seconds_since(t0);
   const double cpu = process_cpu_seconds() - cpu0;
   nlohmann::json j;
@@ -123,6 +123,7 @@ nlohmann::json bench_dem(long n, int steps, bool bed, const std::string& bed_sta
   j["neighbor_builds"] = eng.neighbor_builds() - builds_before;  // in the timed steps
   j["near_list_builds"] = eng.near_list_builds() - near_before;
   j["drifts_in_force_loop"] = eng.drifts_in_force_loop() - in_loop_before;
+  j["fused_half_kicks"] = eng.fused_half_kicks() - fused_before;
   // the pairs the force loop tests each step (the near lists: listed pairs within a
   // quarter of the skin of contact)
   j["near_pairs_per_particle"] = static_cast<double>(eng.near_pairs()) / static_cast<double>(eng.particles().size());

@@ -841,7 +841,8 @@ namespace {
 // checkpoints do (the near lists and the wall rows then write their springs back).
 std::vector<double> pour(bool near_lists, bool periodic, int threads, long* near_builds = nullptr,
                          long* list_builds = nullptr, double* near_share = nullptr, bool read_midway = false,
-                         bool drift_in_loop = true, long* drifts_in_loop = nullptr) {
+                         bool drift_in_loop = true, long* drifts_in_loop = nullptr, long run_length = 1,
+                         long* fused_kicks = nullptr) {
   EngineSettings s = settings(0.5, 0.5, 0.05);
   s.gravity = Vec3(0, 0, -9.81);
   s.near_lists = near_lists;
@@ -870,8 +871,10 @@ std::vector<double> pour(bool near_lists, bool periodic, int threads, long* near
   const double dt = 0.1 * eng.rayleigh_time();
   eng.prepare(dt);
   double near_pairs = 0, listed_pairs = 0;
-  for (int n = 0; n < 5000; ++n) {
-    eng.step(dt);
+  // (run_length > 1: runs of that many steps, Engine::run, and nothing read between)
+  for (long n = 0; n < 5000; n += run_length) {
+    if (run_length > 1) eng.run(std::min(run_length, 5000 - n), dt);
+    else eng.step(dt);
     if (read_midway && n % 97 == 0) {
       EXPECT_EQ(eng.contact_counts().size(), 1500u);
       EXPECT_FALSE(eng.serialize().empty());
@@ -884,6 +887,7 @@ std::vector<double> pour(bool near_lists, bool periodic, int threads, long* near
   if (list_builds) *list_builds = eng.neighbor_builds();
   if (near_share) *near_share = near_pairs / listed_pairs;
   if (drifts_in_loop) *drifts_in_loop = eng.drifts_in_force_loop();
+  if (fused_kicks) *fused_kicks = eng.fused_half_kicks();
   EXPECT_GT(eng.stats().contacts, 1500);  // a bed has formed
   // the per-sphere counts (from the list's flags and the walls' masks) hold each sphere
   // contact twice and each wall contact once
@@ -920,6 +924,31 @@ TEST(DemNeighbors, TheFirstKickInTheForceLoopGivesTheSameRunBitForBit) {
     EXPECT_GE(in_loop, 5000 - 2 * list_builds - 1) << what;
     EXPECT_GT(list_builds, 5) << what;
     EXPECT_EQ(off, 0) << what;
+  }
+}
+
+TEST(DemNeighbors, ARunThatFusesTheHalfKicksGivesTheSameStepsBitForBit) {
+  // Engine::run leaves a step's second half kick to the next step's force loop, which
+  // does it with its first, where a bound of the accelerations (the largest contact force
+  // times the most contacts of a sphere, over the smallest mass, and gravity) keeps that
+  // drift within half the skin: the same state to the last bit as step() after step(),
+  // on one to three threads, in a box and through periodic sides, with and without near
+  // lists, across rebuilds (a run's steps that cannot fuse kick as step() does).
+  for (const auto& [periodic, threads, near] :
+       {std::tuple{false, 1, true}, std::tuple{false, 2, true}, std::tuple{false, 3, true}, std::tuple{true, 2, true},
+        std::tuple{false, 2, false}}) {
+    long fused = 0, list_builds = 0;
+    const auto run = pour(near, periodic, threads, nullptr, &list_builds, nullptr, false, true, nullptr, 500, &fused);
+    const auto steps = pour(near, periodic, threads);
+    const std::string what = std::string(periodic ? "periodic, " : "box, ") + std::to_string(threads) + " threads" +
+                             (near ? "" : ", no near lists");
+    ASSERT_EQ(run.size(), steps.size()) << what;
+    std::size_t differ = 0;
+    for (std::size_t k = 0; k < run.size(); ++k) differ += std::memcmp(&run[k], &steps[k], sizeof(double)) != 0;
+    EXPECT_EQ(differ, 0u) << what;
+    std::printf("%s: %ld of 5000 steps did the last one's second half kick, %ld list builds\n", what.c_str(), fused, list_builds);
+    // most: not the first of each run, nor those after a rebuild or the bound's limit
+    EXPECT_GE(fused, 5000 - 10 - 4 * list_builds) << what;
   }
 }
 

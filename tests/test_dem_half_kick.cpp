@@ -73,7 +73,7 @@ TEST(DemHalfKick, TheVectorKicksGiveThePortableKicksBitForBit) {
   // 203 spheres: whole vectors and a remainder; from slot 0, 5 and 16
   for (bool periodic : {false, true})
     for (bool listed : {false, true})
-      for (KickPart part : {KickPart::first, KickPart::second, KickPart::second_forecast})
+      for (KickPart part : {KickPart::first, KickPart::second, KickPart::second_forecast, KickPart::both})
         for (std::size_t lo : {std::size_t{0}, std::size_t{5}, std::size_t{16}}) {
           Spheres a(203, periodic, listed), b(203, periodic, listed);
           const DriftSums sa = half_kick_portable(a.kick, lo, 203, kHalfDt, kDt, part);
@@ -122,6 +122,29 @@ TEST(DemHalfKick, TheKicksAreVelocityVerletsHalfSteps) {
   half_kick(second.kick, 0, 40, kHalfDt, kDt, KickPart::second);
   EXPECT_EQ(second.x, x);
   EXPECT_EQ(second.v, s.v);
+}
+
+TEST(DemHalfKick, BothKicksInOnePassAreTheSecondThenTheFirstBitForBit) {
+  // KickPart::both (Engine::run: the last step's second half kick in this step's force
+  // loop): the two kicks with the same forces, one after the other, on the vector and
+  // the portable code, from slot 0 and 5; the same largest speed as that first kick
+  for (bool periodic : {false, true})
+    for (std::size_t lo : {std::size_t{0}, std::size_t{5}}) {
+      Spheres one(203, periodic, false), two(203, periodic, false), plain(203, periodic, false);
+      const DriftSums both = half_kick(one.kick, lo, 203, kHalfDt, kDt, KickPart::both);
+      const DriftSums portable = half_kick_portable(plain.kick, lo, 203, kHalfDt, kDt, KickPart::both);
+      half_kick(two.kick, lo, 203, kHalfDt, kDt, KickPart::second);
+      const DriftSums first = half_kick(two.kick, lo, 203, kHalfDt, kDt, KickPart::first);
+      const std::string what = std::string(periodic ? "periodic" : "box") + ", from " + std::to_string(lo);
+      EXPECT_EQ(differing(one.state(), two.state()), 0u) << what;
+      EXPECT_EQ(differing(plain.state(), two.state()), 0u) << what;
+      EXPECT_TRUE(same_bits(both.v2_max, first.v2_max)) << what;
+      EXPECT_TRUE(same_bits(portable.v2_max, first.v2_max)) << what;
+      // and not a single kick: the velocities moved by two half steps
+      Spheres single(203, periodic, false);
+      half_kick(single.kick, lo, 203, kHalfDt, kDt, KickPart::first);
+      EXPECT_GT(differing(single.state(), one.state()), 203u) << what;
+    }
 }
 
 TEST(DemHalfKick, TheForecastIsTheNextFirstKickBitForBit) {

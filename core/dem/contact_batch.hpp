@@ -58,6 +58,9 @@ struct PairBatch {
   /// padding.
   static constexpr int kCapacity = 2 * kSize;
   int count = 0;
+  /// Written by the kernel: the largest |F|^2 of the contacts it evaluated (the bound on
+  /// the spheres' accelerations that lets Engine::run fuse two half kicks)
+  double force2_max = 0.0;
   // inputs, written by the force loop (i: the list row's sphere; j: its partner)
   alignas(64) double rx[kCapacity], ry[kCapacity], rz[kCapacity];  ///< x_i - x_j (nearest image)
   alignas(64) double ri[kCapacity], rj[kCapacity];                 ///< radii
@@ -360,7 +363,7 @@ template <RollingModel Model, class Math, class SphereI, class SphereJ>
 /// vector of kLanes lanes (one type only).
 template <RollingModel Model, bool OneType, class Math = LaneMath>
 [[gnu::always_inline]] inline double hertz_mindlin_batch(PairBatch& p, const SphereState& s, double dt, double inv_dt) {
-  if (p.count == 0) return 0.0;
+  if (p.count == 0) return p.force2_max = 0.0;
   // The lanes up to the next multiple of 8 (the widest vector, AVX-512) get copies of the
   // first contact, so that the loop runs in the vector registers to its end instead of a
   // scalar remainder of up to 7 contacts (a quarter of the kernel's samples in a bed,
@@ -379,23 +382,28 @@ template <RollingModel Model, bool OneType, class Math = LaneMath>
       transpose_motion(s, p.slot_i, b, p.motion_i);
       transpose_motion(s, p.slot_j, b, p.motion_j);
     }
-    double overlap_ratio = 0.0;
-#pragma omp simd reduction(max : overlap_ratio)
+    double overlap_ratio = 0.0, force2 = 0.0;
+#pragma omp simd reduction(max : overlap_ratio, force2)
     for (int b = 0; b < count; ++b) {
       const PairConstants& c = OneType ? first : s.constants[p.pair[b]];
       const auto sphere_i = [&](std::size_t v) __attribute__((always_inline)) { return p.motion_i[v][b]; };
       const auto sphere_j = [&](std::size_t v) __attribute__((always_inline)) { return p.motion_j[v][b]; };
       overlap_ratio = std::max(overlap_ratio, pair_lanes<Model, Math>(p, c, b, dt, inv_dt, sphere_i, sphere_j));
+      force2 = std::max(force2, p.fx[b] * p.fx[b] + p.fy[b] * p.fy[b] + p.fz[b] * p.fz[b]);
     }
+    p.force2_max = force2;
     return overlap_ratio;
   } else {
     // the spheres' values gathered where they are (Math::sphere_values), not transposed
     static_assert(OneType && PairBatch::kLanes % Math::kLanes == 0);
-    typename Math::V overlap_ratio = Math::splat(0.0);
+    typename Math::V overlap_ratio = Math::splat(0.0), force2 = Math::splat(0.0);
     for (int b = 0; b < count; b += Math::kLanes) {
       const auto sphere_i = Math::sphere_values(s, p.slot_i + b, p.ri + b), sphere_j = Math::sphere_values(s, p.slot_j + b, p.rj + b);
       overlap_ratio = Math::max(overlap_ratio, pair_lanes<Model, Math>(p, first, b, dt, inv_dt, sphere_i, sphere_j));
+      const typename Math::V fx = Math::load(p.fx + b), fy = Math::load(p.fy + b), fz = Math::load(p.fz + b);
+      force2 = Math::max(force2, fx * fx + fy * fy + fz * fz);
     }
+    p.force2_max = Math::largest(force2);
     return Math::largest(overlap_ratio);
   }
 }
@@ -411,6 +419,7 @@ struct WallBatch {
   static constexpr int kSize = PairBatch::kSize;
   static constexpr int kLanes = PairBatch::kLanes;
   int count = 0;
+  double force2_max = 0.0;  ///< written by the kernel, as PairBatch's
   // inputs, written by the force loop
   alignas(64) double nx[kSize], ny[kSize], nz[kSize];  ///< unit normal, from the wall to the sphere
   alignas(64) double overlap[kSize], radius[kSize];
@@ -436,7 +445,10 @@ struct WallBatch {
 template <RollingModel Model, bool OneType>
 [[gnu::always_inline]] inline void hertz_mindlin_wall_batch(WallBatch& p, const SphereState& s, const PairConstants* constants,
                                                             double dt, double inv_dt) {
-  if (p.count == 0) return;
+  if (p.count == 0) {
+    p.force2_max = 0.0;
+    return;
+  }
   // padded with copies of the first contact to whole vectors (as the pairs' batch)
   const int count = (p.count + WallBatch::kLanes - 1) / WallBatch::kLanes * WallBatch::kLanes;
   for (int b = p.count; b < count; ++b) {
@@ -446,7 +458,8 @@ template <RollingModel Model, bool OneType>
   }
   for (int b = 0; b < count; b += 4) transpose_motion(s, p.slot, b, p.motion);
   const PairConstants first = constants[0];
-#pragma omp simd
+  double force2 = 0.0;
+#pragma omp simd reduction(max : force2)
   for (int b = 0; b < count; ++b) {
     const PairConstants& c = OneType ? first : constants[p.type[b]];
     using namespace motion;
@@ -477,7 +490,9 @@ template <RollingModel Model, bool OneType>
     p.fx[b] = out.fx, p.fy[b] = out.fy, p.fz[b] = out.fz;
     p.tx[b] = out.tx - ri * out.cx, p.ty[b] = out.ty - ri * out.cy, p.tz[b] = out.tz - ri * out.cz;
     p.rollx[b] = out.tx, p.rolly[b] = out.ty, p.rollz[b] = out.tz;
+    force2 = std::max(force2, out.fx * out.fx + out.fy * out.fy + out.fz * out.fz);
   }
+  p.force2_max = force2;
 }
 
 }  // namespace demvof::dem

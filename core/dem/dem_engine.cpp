@@ -223,6 +223,15 @@ void Engine::rebuild() {
   }
   list_.build(p_, skin_, previous);
   find_mass_formula();
+  {  // the most partners a sphere has in the list: its row and the rows it is in
+    const NeighborList::Rows rows = list_.rows();
+    std::vector<std::uint32_t> degree(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      degree[i] += static_cast<std::uint32_t>(rows.offsets[i + 1] - rows.offsets[i]);
+      for (std::size_t k = rows.offsets[i]; k < rows.offsets[i + 1]; ++k) ++degree[rows.neighbors[k]];
+    }
+    max_list_degree_ = n ? *std::max_element(degree.begin(), degree.end()) : 0;
+  }
   skin_drift_ = 0.0;    // every sphere at its build position
   near_valid_ = false;  // made anew from the new list
   find_wall_candidates();
@@ -308,12 +317,15 @@ void Engine::find_wall_candidates() {
   // their springs come along in its order
   const auto list_rows = [&] {
     wall_rows_.clear(), wall_row_bits_.clear(), wall_row_start_.assign(1, 0);
+    max_candidate_walls_ = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint32_t bits = wall_candidates_[i] | (i < wall_mask_.size() ? wall_mask_[i] : 0u);
       if (bits == 0) continue;
+      const auto walls = static_cast<std::uint32_t>(__builtin_popcount(bits));
       wall_rows_.push_back(static_cast<std::uint32_t>(i));
       wall_row_bits_.push_back(bits);
-      wall_row_start_.push_back(wall_row_start_.back() + static_cast<std::uint32_t>(__builtin_popcount(bits)));
+      wall_row_start_.push_back(wall_row_start_.back() + walls);
+      max_candidate_walls_ = std::max<std::size_t>(max_candidate_walls_, walls);
     }
     wall_springs_.resize(kHistory * std::size_t{wall_row_start_.back()});
     for_each_wall_spring([&](std::size_t w, std::size_t i, std::size_t s) {
@@ -368,7 +380,7 @@ void Engine::set_time(double t) {
   for (auto& w : walls_) w.set_time(t);
 }
 
-void Engine::compute_forces(double dt, bool drift) {
+void Engine::compute_forces(double dt, bool drift, bool both) {
   const long n = static_cast<long>(p_.size());
   const std::size_t nw = walls_.size();
   if (wall_mask_.size() != p_.size()) wall_mask_.resize(p_.size(), 0);
@@ -403,7 +415,8 @@ void Engine::compute_forces(double dt, bool drift) {
     find_early_slots(bounds);
     early_threads_ = team;
   }
-#pragma omp parallel reduction(+ : contacts, wall_contacts) reduction(max : max_overlap) if (n >= kParallelParticles)
+  double force2 = 0.0, drift_v2 = 0.0;  // the largest contact force squared; drift speed squared
+#pragma omp parallel reduction(+ : contacts, wall_contacts) reduction(max : max_overlap, force2, drift_v2) if (n >= kParallelParticles)
   {
     const int nthreads = omp_get_num_threads(), tid = omp_get_thread_num();
     // This thread's chunk: equal shares of the estimated work (estimate_row_work), not
@@ -420,6 +433,7 @@ void Engine::compute_forces(double dt, bool drift) {
     if (drift) {
       ahead.kick = kick_arrays();
       ahead.half_dt = 0.5 * dt, ahead.dt = dt, ahead.wrap = s_.periodic.any(), ahead.box = s_.periodic;
+      ahead.part = both ? KickPart::both : KickPart::first;
       if (early_threads_ == nthreads) {
         ahead.begin(early_[static_cast<std::size_t>(tid)], lo, hi);
       } else {  // (a team other than foreseen: the whole chunk now)
@@ -488,6 +502,7 @@ void Engine::compute_forces(double dt, bool drift) {
       const int total = batch.count;
       batch.count = lanes;
       max_overlap = std::max(max_overlap, evaluate_batch(batch, state, dt, inv_dt, rolling_model, nt_types == 1));
+      force2 = std::max(force2, batch.force2_max);
       // (the arrays and bounds as locals: captured by reference, they were reloaded after
       // every store through a double*)
       double* const fs = force;
@@ -518,6 +533,7 @@ void Engine::compute_forces(double dt, bool drift) {
     const auto flush_walls = [&] {
       if (walls.count == 0) return;
       evaluate_wall_batch(walls, state, pw_.data(), dt, inv_dt, rolling_model, nt_types == 1);
+      force2 = std::max(force2, walls.force2_max);
       // (the walls' loads in plain doubles: as Eigen vectors their sums went through
       // the stack, two values stored apart and loaded as one, which the store buffer
       // cannot forward; the same operations in the same order)
@@ -646,7 +662,7 @@ void Engine::compute_forces(double dt, bool drift) {
       const Vec3 xi = load(p_.x, i);
       const double ri = radius[i];
       const auto ti = nt_types == 1 ? std::size_t{0} : static_cast<std::size_t>(type[i]);
-      if (walls.count + __builtin_popcount(wall_bits) > WallBatch::kSize) flush_walls();
+      if (walls.count + (wall_row_start_[r + 1] - wall_row_start_[r]) > WallBatch::kSize) flush_walls();  // (its walls' count)
       for (std::uint32_t unchecked = wall_bits; unchecked != 0; unchecked &= unchecked - 1, h += kHistory) {
         const auto wl = static_cast<std::size_t>(__builtin_ctz(unchecked));  // the lowest wall left
         const std::uint32_t bit = 1u << wl;
@@ -674,6 +690,7 @@ void Engine::compute_forces(double dt, bool drift) {
       wall_mask_[i] = static_cast<std::uint16_t>(mask);
     }
     flush_walls();
+    drift_v2 = ahead.v2_max;
     if (make_near) {  // the near pairs take their springs and flags along
       near.size = near_end;
       near.springs.resize(history_stride * near_end);
@@ -700,6 +717,7 @@ void Engine::compute_forces(double dt, bool drift) {
   stats_.contacts = contacts;
   stats_.wall_contacts = wall_contacts;
   stats_.max_overlap = max_overlap;
+  force2_max_ = force2, loop_v2_max_ = drift_v2;
   // the loop's copies of the springs are now the live ones (newer than the list's and the
   // per-slot wall history, even where a reader had them written back since they were made)
   near_springs_live_ = near_on;
@@ -776,7 +794,7 @@ bool Engine::kick(double half_dt, double dt) {
         if (basset) basset->finish(i, kb, &p_.v[b], &p_.fluid_velocity[b], &p_.history_impulse[b]);
       }
     }
-    if constexpr (Drift) near_drift_ += dt * std::sqrt(v2_max);  // the largest step of a sphere
+    if constexpr (Drift) near_drift_ += dt * std::sqrt(v2_max), drift_v2_max_ = v2_max;  // the largest step of a sphere
     skin_drift_ = std::numeric_limits<double>::infinity();  // (not followed with a fluid)
     return Drift && (!listed || moved != 0);
   }
@@ -796,7 +814,7 @@ bool Engine::kick(double half_dt, double dt) {
     forecast_ = {bound < 0.5 * list_.skin() * (1.0 - 1e-6), dt, p_.size(), sums.v2_max, bound};
   }
   moved = sums.moved ? 1 : 0, v2_max = sums.v2_max;
-  if constexpr (Drift) near_drift_ += dt * std::sqrt(v2_max);  // the largest step of a sphere
+  if constexpr (Drift) near_drift_ += dt * std::sqrt(v2_max), drift_v2_max_ = v2_max;  // the largest step of a sphere
   return Drift && (!listed || moved != 0);
 }
 
@@ -833,18 +851,38 @@ void Engine::wrap_positions() {
   for (long i = 0; i < n; ++i) s_.periodic.wrap(&p_.x[3 * static_cast<std::size_t>(i)]);
 }
 
-void Engine::step(double dt) {
+void Engine::step(double dt) { advance(dt, false); }
+
+void Engine::run(long steps, double dt) {
+  mass_min_ = std::numeric_limits<double>::infinity();  // (fuse_next: no masses written during the run)
+  for (double m : p_.mass) mass_min_ = std::min(mass_min_, m);
+  for (long k = 0; k < steps; ++k) advance(dt, k + 1 < steps);
+}
+
+void Engine::advance(double dt, bool more) {
   // Velocity Verlet: half kick and drift, forces at the new positions, half kick.
   // Where the last step's second half kick forecast this drift (the same forces, dt and
   // spheres, nothing written since) and bounded it within half the skin, the first half
   // kick is done in the force loop, ahead of its rows (DriftAhead): one pass over the
   // spheres fewer, the same operations. Else before it, and the list rebuilt if a sphere
-  // left half the skin or some were added.
-  const bool in_loop = forecast_.valid && forecast_.dt == dt && forecast_.spheres == p_.size() && !fluid_coupled_ &&
-                       motion_.size() == motion::kStride * p_.size() && list_.built_for(p_);
-  if (in_loop) {
+  // left half the skin or some were added. In a run, the last step may have left its
+  // second half kick to this loop too (fuse_next): one more pass fewer.
+  const bool both = kick_pending_;
+  kick_pending_ = false;
+  const bool in_loop = both || (forecast_.valid && forecast_.dt == dt && forecast_.spheres == p_.size() && !fluid_coupled_ &&
+                                motion_.size() == motion::kStride * p_.size() && list_.built_for(p_));
+  const double near_before = near_drift_, skin_before = skin_drift_;
+  const long near_builds_before = near_builds_;
+  if (both) {
+    // the bounds, for the decisions before the loop (the near lists' drift); the exact
+    // largest step replaces them after it
+    near_drift_ += dt * pending_speed_;
+    skin_drift_ = pending_bound_;
+    ++drifts_in_loop_, ++fused_kicks_;
+  } else if (in_loop) {
     near_drift_ += dt * std::sqrt(forecast_.v2_max);  // as kick<true>
     skin_drift_ = forecast_.bound;
+    drift_v2_max_ = forecast_.v2_max;
     ++drifts_in_loop_;
   } else {
     const bool stale = kick<true>(0.5 * dt, dt);
@@ -853,8 +891,34 @@ void Engine::step(double dt) {
   }
   forecast_.valid = false;
   time_ += dt;
-  compute_forces(dt, in_loop);
-  kick<false>(0.5 * dt, dt);
+  compute_forces(dt, in_loop, both);
+  if (both) {  // the drift's largest speed, as kick<true> and the forecast would have it
+    drift_v2_max_ = loop_v2_max_;
+    const double step_max = dt * std::sqrt(loop_v2_max_);
+    if (near_builds_ == near_builds_before) near_drift_ = near_before + step_max;
+    skin_drift_ = skin_before + step_max * (1.0 + 1e-12) + kDriftRounding * list_.skin();
+  }
+  if (more && fuse_next(dt)) {
+    kick_pending_ = true;
+  } else {
+    kick<false>(0.5 * dt, dt);
+  }
+}
+
+bool Engine::fuse_next(double dt) {
+  if (!s_.fuse_half_kicks || !s_.drift_in_force_loop || fluid_coupled_ || !list_.built_for(p_) ||
+      motion_.size() != motion::kStride * p_.size())
+    return false;
+  // The next drift's speeds: this drift's plus a step of accelerations, each at most
+  // |g| + (the sphere's contacts) (the largest contact force) / m, with room for the
+  // rounding of the sums (a relative 1e-9, far above it).
+  const double contacts = static_cast<double>(max_list_degree_ + max_candidate_walls_);
+  const double accel = s_.gravity.norm() + contacts * std::sqrt(force2_max_) / mass_min_;
+  const double speed = (std::sqrt(drift_v2_max_) + dt * accel) * (1.0 + 1e-9);
+  const double bound = skin_drift_ + dt * speed * (1.0 + 1e-12) + kDriftRounding * list_.skin();
+  if (!(bound < 0.5 * list_.skin() * (1.0 - 1e-6))) return false;  // (a NaN too: the next step checks)
+  pending_speed_ = speed, pending_bound_ = bound;
+  return true;
 }
 
 std::vector<double> Engine::contact_counts() const {

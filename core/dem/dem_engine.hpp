@@ -57,6 +57,11 @@ struct EngineSettings {
   /// the last step bounded the spheres within half the skin. The same operations, so the
   /// same results bit for bit; off only to compare.
   bool drift_in_force_loop = true;
+  /// In Engine::run: a step's second half kick left to the next step's force loop, done
+  /// there with that step's first (KickPart::both), where a bound of the accelerations
+  /// keeps the drift within half the skin. The same operations, so the same results bit
+  /// for bit; off only to compare.
+  bool fuse_half_kicks = true;
   PeriodicBox periodic;        ///< periodic sides (none by default)
 };
 
@@ -99,6 +104,11 @@ class Engine {
   /// implicitly (v' = (v + h/M (F + F_fluid + beta u_f)) / (1 + h beta/M)), so a response
   /// time beta/M below the step is stable; M = m + added_mass (virtual mass).
   void step(double dt);
+  /// `steps` calls of step(dt), the same bits: nothing reads the spheres between them, so
+  /// a step's second half kick may wait for the next step's force loop, which does it with
+  /// that step's first in one pass over the spheres (fuse_half_kicks). The last one is
+  /// done before it returns.
+  void run(long steps, double dt);
   void set_fluid_coupling(bool on) { fluid_coupled_ = on; }
   /// The Basset history force with this kernel (fluid coupling only): each particle's
   /// basset_coefficient K, its history kept here (and in checkpoints), its impulse added
@@ -134,6 +144,8 @@ class Engine {
   long near_list_builds() const { return near_builds_; }
   /// Steps whose first half kick ran in the force loop (drift_in_force_loop).
   long drifts_in_force_loop() const { return drifts_in_loop_; }
+  /// Steps of run() whose force loop also did the last step's second half kick.
+  long fused_half_kicks() const { return fused_kicks_; }
   /// The near lists' margin: pairs closer than it beyond contact are in them (m).
   double near_margin() const { return kNearMarginOfSkin * skin_; }
   static constexpr double kNearMarginOfSkin = 0.25;
@@ -163,8 +175,15 @@ class Engine {
   void deserialize(const std::vector<double>& data);
 
  private:
-  /// drift: the step's first half kick in the loop, ahead of the rows (DriftAhead).
-  void compute_forces(double dt, bool drift = false);
+  /// drift: the step's first half kick in the loop, ahead of the rows (DriftAhead);
+  /// both: the last step's second with it (KickPart::both).
+  void compute_forces(double dt, bool drift = false, bool both = false);
+  /// One step; more: another follows in the same run(), which may do this one's second
+  /// half kick (fuse_next).
+  void advance(double dt, bool more);
+  /// Whether the next step of a run may do this step's second half kick in its force
+  /// loop: the bound of its drift (pending_bound_) within half the skin.
+  bool fuse_next(double dt);
   /// The near lists' springs and flags back into the neighbour list, where they are
   /// live (near_springs_live_); the state is the same, only where it is kept.
   void sync_near_springs() const;
@@ -231,6 +250,18 @@ class Engine {
   /// the estimated work (estimate_row_work), not equal numbers of spheres.
   std::size_t chunk_start(int t, int nthreads) const;
   long drifts_in_loop_ = 0;
+  // For run()'s fused half kicks (fuse_next): this step's second half kick is left to the
+  // next force loop; the bounds of that drift's largest speed and of skin_drift_ after it
+  bool kick_pending_ = false;
+  double pending_speed_ = 0.0, pending_bound_ = 0.0;
+  long fused_kicks_ = 0;
+  // the last drift's largest speed squared; the largest |F|^2 of the last force loop's
+  // contacts (spheres and walls); the largest drift speed squared of a loop that drifted
+  double drift_v2_max_ = 0.0, force2_max_ = 0.0, loop_v2_max_ = 0.0;
+  // the most contacts a sphere can have until the next build (list partners, at rebuild,
+  // and candidate walls, at find_wall_candidates); the smallest mass (at run())
+  std::size_t max_list_degree_ = 0, max_candidate_walls_ = 0;
+  double mass_min_ = 0.0;
   // one type, and every sphere's mass and inertia add()'s for its radius: the density's
   // 4/3 pi rho (SphereState::mass_per_cubed_radius), else 0; found at each build
   double mass_per_cubed_radius_ = 0.0;

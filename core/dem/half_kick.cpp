@@ -16,10 +16,11 @@ namespace {
 // One loop for both builds, vectorised over the slots (omp simd) where the compiler can.
 // The file is compiled with -ffp-contract=off: a multiply and an add stay two roundings,
 // as in the plain build, so that both give the same bits. Drift: the first half kick;
-// Forecast: the second, then the next first's velocities and their largest speed.
-template <bool Drift, bool Check, bool Periodic, bool Forecast>
+// Forecast: the second, then the next first's velocities and their largest speed; Both:
+// the last step's second before the first (KickPart::both).
+template <bool Drift, bool Check, bool Periodic, bool Forecast, bool Both = false>
 [[gnu::always_inline]] inline DriftSums kick_slots(const HalfKick& k, std::size_t lo, std::size_t hi, double half_dt, double dt) {
-  static_assert(!(Drift && Forecast) && (Drift || !Check));
+  static_assert(!(Drift && Forecast) && (Drift || !Check) && (Drift || !Both));
   double* __restrict const x = k.x;
   double* __restrict const v = k.v;
   double* __restrict const w = k.w;
@@ -39,9 +40,12 @@ template <bool Drift, bool Check, bool Periodic, bool Forecast>
     const std::size_t b = 3 * i;
     const double dv0 = im * f[b], dv1 = im * f[b + 1], dv2 = im * f[b + 2];
     const double dw0 = iI * t[b], dw1 = iI * t[b + 1], dw2 = iI * t[b + 2];
-    const double v0 = v[b] + dv0, v1 = v[b + 1] + dv1, v2 = v[b + 2] + dv2;
+    // (with Both, the last step's second half kick first: the velocities at its end)
+    const double s0 = Both ? v[b] + dv0 : v[b], s1 = Both ? v[b + 1] + dv1 : v[b + 1], s2 = Both ? v[b + 2] + dv2 : v[b + 2];
+    const double a0 = Both ? w[b] + dw0 : w[b], a1 = Both ? w[b + 1] + dw1 : w[b + 1], a2 = Both ? w[b + 2] + dw2 : w[b + 2];
+    const double v0 = s0 + dv0, v1 = s1 + dv1, v2 = s2 + dv2;
     v[b] = v0, v[b + 1] = v1, v[b + 2] = v2;
-    w[b] = w[b] + dw0, w[b + 1] = w[b + 1] + dw1, w[b + 2] = w[b + 2] + dw2;
+    w[b] = a0 + dw0, w[b + 1] = a1 + dw1, w[b + 2] = a2 + dw2;
     if constexpr (Forecast) {  // the same forces again
       const double u0 = v0 + dv0, u1 = v1 + dv1, u2 = v2 + dv2;
       v2_max = std::max(v2_max, u0 * u0 + u1 * u1 + u2 * u2);
@@ -126,7 +130,7 @@ DEMVOF_AVX512 void store_records(double* rec, __m512d dv0, __m512d dv1, __m512d 
 // The half kick eight slots at a time, from lo (the rest in plain code): the same
 // operations as kick_slots, written out, since GCC's own vectorisation of that loop
 // stored the records one value at a time through the stack (slower than scalar code).
-template <bool Drift, bool Check, bool Forecast>
+template <bool Drift, bool Check, bool Forecast, bool Both = false>
 __attribute__((DEMVOF_AVX512_TARGET)) DriftSums kick_avx512(const HalfKick& k, std::size_t lo, std::size_t hi, double half_dt,
                                                            double dt) {
   // the arrays as locals: the intrinsics' stores may alias anything, the struct's
@@ -160,12 +164,17 @@ __attribute__((DEMVOF_AVX512_TARGET)) DriftSums kick_avx512(const HalfKick& k, s
     const __m512d dv2 = _mm512_mul_pd(im2, _mm512_loadu_pd(a_f + b + 16));
     const __m512d dw0 = _mm512_mul_pd(iI0, _mm512_loadu_pd(a_t + b)), dw1 = _mm512_mul_pd(iI1, _mm512_loadu_pd(a_t + b + 8));
     const __m512d dw2 = _mm512_mul_pd(iI2, _mm512_loadu_pd(a_t + b + 16));
-    const __m512d v0 = _mm512_add_pd(_mm512_loadu_pd(a_v + b), dv0), v1 = _mm512_add_pd(_mm512_loadu_pd(a_v + b + 8), dv1);
-    const __m512d v2 = _mm512_add_pd(_mm512_loadu_pd(a_v + b + 16), dv2);
+    // (with Both, the last step's second half kick first)
+    __m512d s0 = _mm512_loadu_pd(a_v + b), s1 = _mm512_loadu_pd(a_v + b + 8), s2 = _mm512_loadu_pd(a_v + b + 16);
+    __m512d q0 = _mm512_loadu_pd(a_w + b), q1 = _mm512_loadu_pd(a_w + b + 8), q2 = _mm512_loadu_pd(a_w + b + 16);
+    if constexpr (Both) {
+      s0 = _mm512_add_pd(s0, dv0), s1 = _mm512_add_pd(s1, dv1), s2 = _mm512_add_pd(s2, dv2);
+      q0 = _mm512_add_pd(q0, dw0), q1 = _mm512_add_pd(q1, dw1), q2 = _mm512_add_pd(q2, dw2);
+    }
+    const __m512d v0 = _mm512_add_pd(s0, dv0), v1 = _mm512_add_pd(s1, dv1), v2 = _mm512_add_pd(s2, dv2);
     _mm512_storeu_pd(a_v + b, v0), _mm512_storeu_pd(a_v + b + 8, v1), _mm512_storeu_pd(a_v + b + 16, v2);
-    _mm512_storeu_pd(a_w + b, _mm512_add_pd(_mm512_loadu_pd(a_w + b), dw0));
-    _mm512_storeu_pd(a_w + b + 8, _mm512_add_pd(_mm512_loadu_pd(a_w + b + 8), dw1));
-    _mm512_storeu_pd(a_w + b + 16, _mm512_add_pd(_mm512_loadu_pd(a_w + b + 16), dw2));
+    _mm512_storeu_pd(a_w + b, _mm512_add_pd(q0, dw0)), _mm512_storeu_pd(a_w + b + 8, _mm512_add_pd(q1, dw1));
+    _mm512_storeu_pd(a_w + b + 16, _mm512_add_pd(q2, dw2));
     if constexpr (Forecast)  // the same forces again
       v2_max = _mm512_max_pd(squared_norms(_mm512_add_pd(v0, dv0), _mm512_add_pd(v1, dv1), _mm512_add_pd(v2, dv2)), v2_max);
     if constexpr (Drift) {
@@ -186,7 +195,7 @@ __attribute__((DEMVOF_AVX512_TARGET)) DriftSums kick_avx512(const HalfKick& k, s
       }
     }
   }
-  DriftSums sums = kick_slots<Drift, Check, false, Forecast>(k, i, hi, half_dt, dt);
+  DriftSums sums = kick_slots<Drift, Check, false, Forecast, Both>(k, i, hi, half_dt, dt);
   alignas(64) double lanes[16];
   _mm512_store_pd(lanes, v2_max), _mm512_store_pd(lanes + 8, r2_max);
   for (int l = 0; l < 8; ++l) sums.v2_max = std::max(sums.v2_max, lanes[l]), sums.r2_max = std::max(sums.r2_max, lanes[8 + l]);
@@ -202,6 +211,8 @@ DriftSums half_kick_avx512(const HalfKick& k, std::size_t lo, std::size_t hi, do
       return kick_avx512<false, false, false>(k, lo, hi, half_dt, dt);
     case KickPart::second_forecast:
       return kick_avx512<false, false, true>(k, lo, hi, half_dt, dt);
+    case KickPart::both:  // (in the force loop: no check)
+      return kick_avx512<true, false, false, true>(k, lo, hi, half_dt, dt);
     case KickPart::first:
       break;
   }
@@ -220,6 +231,8 @@ DriftSums half_kick_portable(const HalfKick& k, std::size_t lo, std::size_t hi, 
       return kick_slots<false, false, false, false>(k, lo, hi, half_dt, dt);
     case KickPart::second_forecast:
       return kick_slots<false, false, false, true>(k, lo, hi, half_dt, dt);
+    case KickPart::both:  // (in the force loop: no check)
+      return kick_slots<true, false, false, false, true>(k, lo, hi, half_dt, dt);
     case KickPart::first:
       break;
   }
@@ -236,9 +249,9 @@ DriftSums half_kick(const HalfKick& k, std::size_t lo, std::size_t hi, double ha
   return half_kick_portable(k, lo, hi, half_dt, dt, part);
 }
 
-void DriftAhead::move(std::size_t lo, std::size_t hi) const {
+void DriftAhead::move(std::size_t lo, std::size_t hi) {
   if (lo >= hi) return;
-  half_kick(kick, lo, hi, half_dt, dt, KickPart::first);
+  v2_max = std::max(v2_max, half_kick(kick, lo, hi, half_dt, dt, part).v2_max);
   if (wrap)
     for (std::size_t i = lo; i < hi; ++i) box.wrap(kick.x + 3 * i);
 }

@@ -41,6 +41,9 @@ enum class KickPart {
   first,            ///< v += h f / m, w += h t / I, x += dt v, the motion record, the sums
   second,           ///< v += h f / m, w += h t / I
   second_forecast,  ///< the second, and v2_max of the next first with these forces
+  /// the last step's second and this step's first with the same forces, in one pass
+  /// (Engine::run): the operations of second then first, the same bits
+  both,
 };
 
 /// Slots [lo, hi), h = half_dt. With the same forces the next first half kick has the
@@ -60,6 +63,8 @@ struct DriftAhead {
   static constexpr std::size_t kBlock = 16;
   HalfKick kick;  ///< without x_at_build
   double half_dt = 0.0, dt = 0.0;
+  KickPart part = KickPart::first;      ///< first, or both (the last step's second too)
+  double v2_max = 0.0;                  ///< the largest speed squared of the drift so far
   std::size_t floor = 0, done = 0;      ///< [floor, done) is left to move
   const std::size_t* early = nullptr;   ///< ascending, in [floor, done)
   std::size_t early_left = 0;           ///< how many of them lie below `done`
@@ -73,7 +78,7 @@ struct DriftAhead {
     if (i < done && i >= floor) move_down_to(i);
   }
   /// Kick and drift [lo, hi) now (also the early slots, one by one), wrapped.
-  void move(std::size_t lo, std::size_t hi) const;
+  void move(std::size_t lo, std::size_t hi);
 
  private:
   void move_down_to(std::size_t i);
