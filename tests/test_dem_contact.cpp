@@ -668,7 +668,7 @@ void compare_batch_with_scalar(std::uint64_t seed, int count, bool masses_from_r
   static_assert(OneType || !Explicit);
   const double overlap_ratio = Explicit ? hertz_mindlin_batch_avx512(b, state, dt, 1.0 / dt, Model)
                                         : hertz_mindlin_batch<Model, OneType>(b, state, dt, 1.0 / dt);
-  double largest = 0.0;
+  double largest = 0.0, force2_max = 0.0;
   for (int q = 0; q < count; ++q) {
     const PairConstants& c = constants[b.pair[q]];
     const std::array<double, 6>& before = history[static_cast<std::size_t>(q)];
@@ -682,6 +682,7 @@ void compare_batch_with_scalar(std::uint64_t seed, int count, bool masses_from_r
     const Vec3 ti(b.tix[q], b.tiy[q], b.tiz[q]), tj(b.tjx[q], b.tjy[q], b.tjz[q]);
     const Vec3 ts = s.torque_rolling - ri * s.n_cross_ft;
     const Vec3 ts_j = -s.torque_rolling - rj * s.n_cross_ft;  // on the partner
+    force2_max = std::max(force2_max, f.squaredNorm());
     // rounding relative to the terms that may cancel: the Hertz spring against its dashpot
     EXPECT_LE((f - s.force).norm(), 1e-12 * (s.force.norm() + spring)) << "contact " << q;
     EXPECT_LE((ti - ts).norm(), 1e-11 * (ts.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
@@ -694,6 +695,9 @@ void compare_batch_with_scalar(std::uint64_t seed, int count, bool masses_from_r
   // (the overlap is a difference of lengths about the diameter: rounding of a few 1e-16
   // of the diameter, not of the overlap)
   EXPECT_NEAR(overlap_ratio, largest, 1e-15) << "the largest overlap over the smaller diameter";
+  // the largest |F|^2 (Engine::run's bound of the accelerations), to the rounding of the sum
+  EXPECT_NEAR(b.force2_max, force2_max, 1e-14 * force2_max);
+  EXPECT_GT(force2_max, 0.0);
 }
 }  // namespace
 
@@ -746,6 +750,7 @@ void compare_wall_batch_with_scalar(std::uint64_t seed, int count) {
   SphereState state;
   state.v = v.data(), state.w = w.data(), state.motion = records.data();
   hertz_mindlin_wall_batch<Model, OneType>(b, state, constants.data(), dt, 1.0 / dt);
+  double force2_max = 0.0;
   for (int q = 0; q < count; ++q) {
     const PairConstants& c = constants[b.type[q]];
     const std::array<double, 6>& before = history[static_cast<std::size_t>(q)];
@@ -755,6 +760,7 @@ void compare_wall_batch_with_scalar(std::uint64_t seed, int count) {
     sliding += slides;
     const Vec3 f(b.fx[q], b.fy[q], b.fz[q]), t(b.tx[q], b.ty[q], b.tz[q]), roll(b.rollx[q], b.rolly[q], b.rollz[q]);
     const Vec3 ts = s.torque_rolling - g.r_eff * s.n_cross_ft;
+    force2_max = std::max(force2_max, f.squaredNorm());
     EXPECT_LE((f - s.force).norm(), 1e-12 * (s.force.norm() + spring)) << "contact " << q;
     EXPECT_LE((t - ts).norm(), 1e-11 * (ts.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
     EXPECT_LE((roll - s.torque_rolling).norm(), 1e-11 * (s.torque_rolling.norm() + kR * (s.force.norm() + spring))) << "contact " << q;
@@ -763,6 +769,10 @@ void compare_wall_batch_with_scalar(std::uint64_t seed, int count) {
   }
   EXPECT_GT(sliding, 4) << "some contacts must slide (the Coulomb branch)";
   EXPECT_LT(sliding, count - 4) << "and some must stick";
+  // the largest |F|^2 (Engine::run's bound of the accelerations; the padding copies lane
+  // 0), to the rounding of the sum
+  EXPECT_NEAR(b.force2_max, force2_max, 1e-14 * force2_max);
+  EXPECT_GT(force2_max, 0.0);
 }
 }  // namespace
 
