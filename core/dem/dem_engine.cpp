@@ -442,7 +442,8 @@ void Engine::compute_forces(double dt, bool drift, bool both) {
     }
 #pragma omp single
     {
-      spills_.assign(static_cast<std::size_t>(nthreads), {});
+      spills_.resize(static_cast<std::size_t>(nthreads));  // emptied, their room kept: no allocations a step
+      for (auto& sp : spills_) sp.clear();
       thread_loads_.assign(static_cast<std::size_t>(nthreads) * nw, WallLoad{});
       // the near lists are made anew by every thread or none (each makes its own chunk's)
       bool chunks_moved = near_.size() != static_cast<std::size_t>(nthreads);
@@ -537,8 +538,18 @@ void Engine::compute_forces(double dt, bool drift, bool both) {
       // (the walls' loads in plain doubles: as Eigen vectors their sums went through
       // the stack, two values stored apart and loaded as one, which the store buffer
       // cannot forward; the same operations in the same order)
+      // The load of the wall of the last contacts is summed in registers while the
+      // contacts stay on it (most do: the floor's spheres come in a run): through memory,
+      // each sum waited for the store of the one before. The same sums in the same order.
       double* const fs = force;
       double* const ts = torque;
+      int current = -1;
+      double load_f[3] = {0.0, 0.0, 0.0}, load_t[3] = {0.0, 0.0, 0.0};
+      const auto keep_load = [&] __attribute__((always_inline)) {
+        if (current < 0) return;
+        WallLoad& l = loads[current];
+        for (int e = 0; e < 3; ++e) l.force[e] = load_f[e], l.torque[e] = load_t[e];
+      };
       for (int q = 0; q < walls.count; ++q) {
         const std::size_t i = walls.slot[q];
         const double f[3] = {walls.fx[q], walls.fy[q], walls.fz[q]};
@@ -547,14 +558,19 @@ void Engine::compute_forces(double dt, bool drift, bool both) {
         double* h = walls.springs[q];
         h[0] = walls.hx[q], h[1] = walls.hy[q], h[2] = walls.hz[q];
         if (epsd) h[3] = walls.mrx[q], h[4] = walls.mry[q], h[5] = walls.mrz[q];
-        double* const load_f = loads[walls.wall[q]].force.data();
-        double* const load_t = loads[walls.wall[q]].torque.data();
+        if (walls.wall[q] != current) {
+          keep_load();
+          current = walls.wall[q];
+          const WallLoad& l = loads[current];
+          for (int e = 0; e < 3; ++e) load_f[e] = l.force[e], load_t[e] = l.torque[e];
+        }
         const double arm[3] = {walls.armx[q], walls.army[q], walls.armz[q]};
         // the moment arm x f, component by component as Eigen's cross
         const double moment[3] = {arm[1] * f[2] - arm[2] * f[1], arm[2] * f[0] - arm[0] * f[2], arm[0] * f[1] - arm[1] * f[0]};
         const double roll[3] = {walls.rollx[q], walls.rolly[q], walls.rollz[q]};
         for (int e = 0; e < 3; ++e) load_f[e] -= f[e], load_t[e] -= moment[e] + roll[e];
       }
+      keep_load();
       walls.count = 0;
     };
     // The rows run downwards, each starting its sphere's sums (gravity) before anything
