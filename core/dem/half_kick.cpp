@@ -1,5 +1,6 @@
 #include "dem/half_kick.hpp"
 
+#include "dem/avx512_triples.hpp"
 #include "dem/contact_batch.hpp"
 #include "dem/cpu_features.hpp"
 
@@ -79,19 +80,6 @@ template <bool Drift, bool Check, bool Periodic, bool Forecast, bool Both = fals
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #define DEMVOF_AVX512 __attribute__((DEMVOF_AVX512_TARGET, always_inline)) inline
 
-// Eight slots' three components, as they lie (a0 a1 a2: x0 y0 z0 x1 ... z7), into one
-// vector per component.
-struct Components {
-  __m512d x, y, z;
-};
-DEMVOF_AVX512 Components components(__m512d a0, __m512d a1, __m512d a2) {
-  const __m512i x01 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0), x2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13);
-  const __m512i y01 = _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0), y2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14);
-  const __m512i z01 = _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0), z2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15);
-  return {_mm512_permutex2var_pd(_mm512_permutex2var_pd(a0, x01, a1), x2, a2),
-          _mm512_permutex2var_pd(_mm512_permutex2var_pd(a0, y01, a1), y2, a2),
-          _mm512_permutex2var_pd(_mm512_permutex2var_pd(a0, z01, a1), z2, a2)};
-}
 // (a x^2 + a y^2) + a z^2 of eight slots whose components lie as in components()
 DEMVOF_AVX512 __m512d squared_norms(__m512d a0, __m512d a1, __m512d a2) {
   const Components c = components(a0, a1, a2);

@@ -1,5 +1,6 @@
 #include "dem/near_pair_walk.hpp"
 
+#include "dem/avx512_triples.hpp"
 #include "dem/cpu_features.hpp"
 
 #include <algorithm>
@@ -131,9 +132,22 @@ __attribute__((DEMVOF_AVX512_TARGET)) std::size_t walk_avx512(const NearWalk& w,
     pack(b.slot_i + q, touching, i), pack(b.slot_j + q, touching, j), pack(b.entry + q, touching, place);
     const __m512i spring = _mm512_mullo_epi64(place, stride);
     double* const h = w.springs;
-    pack(b.hx + q, touching, _mm512_mask_i64gather_pd(zero, touching, spring, h, 8));
-    pack(b.hy + q, touching, _mm512_mask_i64gather_pd(zero, touching, spring, h + 1, 8));
-    pack(b.hz + q, touching, _mm512_mask_i64gather_pd(zero, touching, spring, h + 2, 8));
+    if (w.stride == 3) {
+      // the chunk's springs lie one after the other (the near list's order): three loads
+      // (masked at the list's end) and the triples' components, not three gathers
+      const double* const at = h + 3 * m;
+      const unsigned values = 3 * static_cast<unsigned>(n);
+      const auto first = [values](unsigned from) {
+        return static_cast<__mmask8>(values <= from ? 0u : values - from >= 8 ? 0xFFu : (1u << (values - from)) - 1u);
+      };
+      const Components c = components(_mm512_maskz_loadu_pd(first(0), at), _mm512_maskz_loadu_pd(first(8), at + 8),
+                                      _mm512_maskz_loadu_pd(first(16), at + 16));
+      pack(b.hx + q, touching, c.x), pack(b.hy + q, touching, c.y), pack(b.hz + q, touching, c.z);
+    } else {
+      pack(b.hx + q, touching, _mm512_mask_i64gather_pd(zero, touching, spring, h, 8));
+      pack(b.hy + q, touching, _mm512_mask_i64gather_pd(zero, touching, spring, h + 1, 8));
+      pack(b.hz + q, touching, _mm512_mask_i64gather_pd(zero, touching, spring, h + 2, 8));
+    }
     if (epsd) {
       pack(b.mrx + q, touching, _mm512_mask_i64gather_pd(zero, touching, spring, h + 3, 8));
       pack(b.mry + q, touching, _mm512_mask_i64gather_pd(zero, touching, spring, h + 4, 8));
