@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <omp.h>
 #include <utility>
 #include <stdexcept>
 
@@ -107,7 +108,10 @@ void NeighborList::build(const ParticleArrays& p, double skin, const std::vector
   for (double r : p.radius) rmax = std::max(rmax, r);
   const CellGrid grid(p, 2.0 * rmax + skin, box_);
 
-  // Two passes (count, fill) so that each row is contiguous and the build is parallel.
+  // One pass, in parallel: each thread finds the pairs of its share of the rows (one
+  // contiguous range) into a buffer of its own, with each row's count; the rows are then
+  // laid out one after the other. (Counting first and finding again to fill tested each
+  // pair's distance twice: a third of a build.)
   std::vector<std::size_t> count(np + 1, 0);
   auto visit = [&](std::size_t i, auto&& emit) {
     const long ci = grid.cell_of[i];
@@ -128,15 +132,27 @@ void NeighborList::build(const ParticleArrays& p, double skin, const std::vector
           }
         }
   };
-#pragma omp parallel for schedule(static) if (np >= static_cast<std::size_t>(kParallelParticles))
-  for (std::size_t i = 0; i < np; ++i) {
-    std::size_t c = 0;
-    visit(i, [&](std::size_t) { ++c; });
-    count[i + 1] = c;
+  std::vector<std::vector<std::size_t>> partners;  // per thread: its rows' partners, in order
+  const auto share = [np](std::size_t t, std::size_t threads) { return np * t / threads; };
+#pragma omp parallel if (np >= static_cast<std::size_t>(kParallelParticles))
+  {
+    const auto threads = static_cast<std::size_t>(omp_get_num_threads()), t = static_cast<std::size_t>(omp_get_thread_num());
+#pragma omp single
+    partners.resize(threads);
+    std::vector<std::size_t>& mine = partners[t];
+    const std::size_t lo = share(t, threads), hi = share(t + 1, threads);
+    mine.reserve(offsets_.size() == np + 1 ? offsets_[hi] - offsets_[lo] + (hi - lo) : 8 * (hi - lo));  // (the last build's rows, and room)
+    for (std::size_t i = lo; i < hi; ++i) {
+      const std::size_t before = mine.size();
+      visit(i, [&](std::size_t j) { mine.push_back(j); });
+      count[i + 1] = mine.size() - before;
+    }
   }
   std::vector<std::size_t> offsets(np + 1);
   std::partial_sum(count.begin(), count.end(), offsets.begin());
   std::vector<std::size_t> neighbors(offsets[np]);
+  for (std::size_t t = 0; t < partners.size(); ++t)
+    std::copy(partners[t].begin(), partners[t].end(), neighbors.begin() + static_cast<long>(offsets[share(t, partners.size())]));
   const auto hs = static_cast<std::size_t>(stride_);
   std::vector<double> ids(offsets[np]), history(hs * offsets[np], 0.0);
   // previous_slot[s] >= the old row count marks a particle added since (no history)
@@ -144,11 +160,7 @@ void NeighborList::build(const ParticleArrays& p, double skin, const std::vector
   const std::size_t old_rows = offsets_.size() - 1;
 #pragma omp parallel for schedule(static) if (np >= static_cast<std::size_t>(kParallelParticles))
   for (std::size_t i = 0; i < np; ++i) {
-    std::size_t k = offsets[i];
-    visit(i, [&](std::size_t j) {
-      neighbors[k] = j;
-      ++k;
-    });
+    const std::size_t k = offsets[i + 1];
     // Sorted rows make the force loop's memory access ordered and the result
     // independent of the cell traversal; then copy the history of surviving pairs.
     std::sort(neighbors.begin() + static_cast<long>(offsets[i]), neighbors.begin() + static_cast<long>(k));
