@@ -683,7 +683,9 @@ void Engine::compute_forces(double dt, bool drift, bool both) {
         const auto wl = static_cast<std::size_t>(__builtin_ctz(unchecked));  // the lowest wall left
         const std::uint32_t bit = 1u << wl;
         WallContact wc;
-        if (!wall_contact(walls_[wl], xi, ri, wc) || wc.gap >= ri) {
+        const Wall& wall = walls_[wl];
+        const bool within = wall.kind == Wall::Kind::plane ? plane_contact(wall, xi, ri, wc) : wall_contact(wall, xi, ri, wc);
+        if (!within || wc.gap >= ri) {
           if (mask & bit) {  // contact lost since the last step: the springs relax
             std::fill(h, h + kHistory, 0.0);
             mask &= ~bit;
@@ -698,7 +700,7 @@ void Engine::compute_forces(double dt, bool drift, bool both) {
         walls.ux[q] = wc.velocity[0], walls.uy[q] = wc.velocity[1], walls.uz[q] = wc.velocity[2];
         walls.slot[q] = i, walls.type[q] = ti, walls.wall[q] = static_cast<int>(wl), walls.springs[q] = h;
         walls.hx[q] = h[0], walls.hy[q] = h[1], walls.hz[q] = h[2], walls.mrx[q] = h[3], walls.mry[q] = h[4], walls.mrz[q] = h[5];
-        const Vec3 arm = xi - wc.gap * wc.normal - walls_[wl].point;
+        const Vec3 arm = xi - wc.gap * wc.normal - wall.point;
         walls.armx[q] = arm[0], walls.army[q] = arm[1], walls.armz[q] = arm[2];
         ++wall_contacts;
         if (overlap > max_overlap * 2.0 * ri) max_overlap = overlap / (2.0 * ri);

@@ -83,6 +83,15 @@ inline void closest_on_ellipse(double a, double b, double r, double w, double& q
   qw = b * b * w / (t + b * b);
 }
 
+/// wall_contact() of a plane (the force loop takes it inline: most walls are planes).
+[[gnu::always_inline]] inline bool plane_contact(const Wall& wl, const Vec3& x, double reach, WallContact& c) {
+  c.gap = (x - wl.point).dot(wl.normal);
+  if (c.gap > reach) return false;
+  c.normal = wl.normal;
+  c.velocity = wl.velocity;
+  return true;
+}
+
 /// Contact geometry of a sphere centred at x; false when the wall is farther than `reach`.
 inline bool wall_contact(const Wall& wl, const Vec3& x, double reach, WallContact& c) {
   if (wl.kind == Wall::Kind::distance_field) {
@@ -126,13 +135,7 @@ inline bool wall_contact(const Wall& wl, const Vec3& x, double reach, WallContac
     c.velocity = Vec3(-wl.omega * dy * s, wl.omega * dx * s, 0.0);
     return true;
   }
-  if (wl.kind == Wall::Kind::plane) {
-    c.gap = (x - wl.point).dot(wl.normal);
-    if (c.gap > reach) return false;
-    c.normal = wl.normal;
-    c.velocity = wl.velocity;
-    return true;
-  }
+  if (wl.kind == Wall::Kind::plane) return plane_contact(wl, x, reach, c);
   if (x[2] < wl.z_min) return false;  // the head below takes over
   const double dx = x[0] - wl.point[0], dy = x[1] - wl.point[1];
   const double r = std::sqrt(dx * dx + dy * dy);
