@@ -670,7 +670,19 @@ void Engine::compute_forces(double dt, bool drift, bool both) {
     const auto first_row = std::lower_bound(wall_rows_.begin(), wall_rows_.end(), lo);
     const auto r_lo = static_cast<std::size_t>(first_row - wall_rows_.begin());
     const auto r_hi = static_cast<std::size_t>(std::lower_bound(first_row, wall_rows_.end(), hi) - wall_rows_.begin());
+    // (the wall rows' spheres lie apart in the arrays: their positions and what the wall
+    // kernel reads of them are asked for some rows ahead)
+    constexpr std::size_t kWallRowsAhead = 12;
     for (std::size_t r = r_lo; r < r_hi; ++r) {
+      if (r + kWallRowsAhead < r_hi) {
+        const std::size_t ahead_slot = wall_rows_[r + kWallRowsAhead];
+        __builtin_prefetch(x + 3 * ahead_slot);
+        __builtin_prefetch(state.motion + motion::kStride * ahead_slot);
+        __builtin_prefetch(state.v + 3 * ahead_slot);
+        __builtin_prefetch(state.w + 3 * ahead_slot);
+        __builtin_prefetch(radius + ahead_slot);
+        __builtin_prefetch(wall_mask_.data() + ahead_slot);
+      }
       const std::size_t i = wall_rows_[r];
       std::uint32_t mask = wall_mask_[i];
       const std::uint32_t wall_bits = wall_row_bits_[r];
