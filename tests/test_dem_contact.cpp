@@ -597,8 +597,10 @@ namespace {
 // kernel gathers them), with one they all have the first (held in registers).
 // Explicit: the kernel in AVX-512 vectors (one type), its roots and reciprocals from
 // Newton's method.
+// uniform: every sphere of radius kR (the masses from it), as a monodisperse bed; the
+// kernel told so (SphereState::uniform_radius) takes R*, m* and I* as halves.
 template <RollingModel Model, bool OneType, bool Explicit = false>
-void compare_batch_with_scalar(std::uint64_t seed, int count, bool masses_from_radii = false) {
+void compare_batch_with_scalar(std::uint64_t seed, int count, bool masses_from_radii = false, bool uniform = false) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
   const auto constants = two_constant_sets(Model, 9e6, 3.1e6);
@@ -615,7 +617,7 @@ void compare_batch_with_scalar(std::uint64_t seed, int count, bool masses_from_r
   };
   for (int q = 0; q < n; ++q) {
     const std::size_t si = 2 * static_cast<std::size_t>(q), sj = si + 1;
-    const double ri = kR * (0.8 + 0.4 * pos(rng)), rj = kR * (0.8 + 0.4 * pos(rng));
+    const double ri = uniform ? kR : kR * (0.8 + 0.4 * pos(rng)), rj = uniform ? kR : kR * (0.8 + 0.4 * pos(rng));
     Vec3 dir(u(rng), u(rng), u(rng));
     dir.normalize();
     const double d = (ri + rj) * (1.0 - 0.01 * pos(rng));
@@ -664,7 +666,8 @@ void compare_batch_with_scalar(std::uint64_t seed, int count, bool masses_from_r
   SphereState state;
   state.v = v.data(), state.w = w.data(), state.motion = records.data();
   state.constants = constants.data();
-  if (masses_from_radii) state.mass_per_cubed_radius = 2500 * 4.19;  // the masses above: ((c R) R) R
+  if (masses_from_radii || uniform) state.mass_per_cubed_radius = 2500 * 4.19;  // the masses above: ((c R) R) R
+  if (uniform) state.uniform_radius = kR;
   static_assert(OneType || !Explicit);
   const double overlap_ratio = Explicit ? hertz_mindlin_batch_avx512(b, state, dt, 1.0 / dt, Model)
                                         : hertz_mindlin_batch<Model, OneType>(b, state, dt, 1.0 / dt);
@@ -804,12 +807,14 @@ TEST(DemContact, TheBatchedKernelAgreesWithTheScalarOne) {
 TEST(DemContact, TheAvx512KernelAgreesWithTheScalarOne) {
   if (!avx512_contact_kernel_built || !has_avx512()) GTEST_SKIP() << "no AVX-512 here";
   // (and with the masses and inertias computed from the radii: the records' then poisoned)
-  for (bool from_radii : {false, true})
+  // (and with one radius for all, as the kernel's monodisperse path)
+  for (int radii : {0, 1, 2})
     for (int count : {PairBatch::kSize, PairBatch::kSize - 3})
       for (std::uint64_t seed : {1, 2, 3, 4, 5, 6}) {
-        compare_batch_with_scalar<RollingModel::none, true, true>(seed, count, from_radii);
-        compare_batch_with_scalar<RollingModel::cdt, true, true>(seed, count, from_radii);
-        compare_batch_with_scalar<RollingModel::epsd, true, true>(seed, count, from_radii);
+        const bool from_radii = radii > 0, uniform = radii == 2;
+        compare_batch_with_scalar<RollingModel::none, true, true>(seed, count, from_radii, uniform);
+        compare_batch_with_scalar<RollingModel::cdt, true, true>(seed, count, from_radii, uniform);
+        compare_batch_with_scalar<RollingModel::epsd, true, true>(seed, count, from_radii, uniform);
       }
 }
 

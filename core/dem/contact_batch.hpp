@@ -45,6 +45,10 @@ struct SphereState {
   /// AVX-512 kernel then computes them from the batch's radii, the same bits, instead of
   /// gathering them.
   double mass_per_cubed_radius = 0.0;
+  /// Non-zero where moreover every sphere has this one radius (a monodisperse bed): the
+  /// AVX-512 kernel then takes R* = R/2, m* = m/2 and I* = I/2 as they are, not from the
+  /// product of the two spheres' over their sum, nor the partner's mass and inertia.
+  double uniform_radius = 0.0;
 };
 
 struct PairBatch {
@@ -279,7 +283,8 @@ template <RollingModel Model, class Math = LaneMath>
 /// inputs, writes the springs, the force and both torques; returns the overlap over the
 /// smaller diameter. sphere_i(c), sphere_j(c): value c (motion::kV ...) of the lanes'
 /// spheres i and j.
-template <RollingModel Model, class Math, class SphereI, class SphereJ>
+/// Uniform: every sphere of the same radius, mass and inertia (SphereState::uniform_radius).
+template <RollingModel Model, class Math, bool Uniform = false, class SphereI, class SphereJ>
 [[gnu::always_inline]] inline typename Math::V pair_lanes(PairBatch& p, const PairConstants& c, int b, double dt, double inv_dt,
                                                          SphereI&& sphere_i, SphereJ&& sphere_j) {
   using V = typename Math::V;
@@ -298,9 +303,9 @@ template <RollingModel Model, class Math, class SphereI, class SphereJ>
   const V ri = at(p.ri), rj = at(p.rj);
   const V overlap = ri + rj - d;
   using namespace motion;
-  const V mi = sphere_i(kMass), mj = sphere_j(kMass);
+  const V mi = sphere_i(kMass), mj = Uniform ? mi : sphere_j(kMass);
   const V ii = kRolling ? sphere_i(kInertia) : one;
-  const V ij = kRolling ? sphere_j(kInertia) : one;
+  const V ij = kRolling && !Uniform ? sphere_j(kInertia) : ii;
   const V sr = ri + rj, sm = mi + mj, si = kRolling ? ii + ij : one;
   // tangential spring, to be turned into the current tangent plane with its length
   // kept: |h - (h.n) n|^2 d^2 = |h|^2 d^2 - (h.r)^2, known before n is
@@ -314,14 +319,27 @@ template <RollingModel Model, class Math, class SphereI, class SphereJ>
   // one reciprocal of the product of d, R_i + R_j, m_i + m_j, I_i + I_j, the spring's
   // projection and the smaller diameter: each by the product of the others
   const V dm = 2.0 * Math::min(ri, rj);
-  const V up_r = d * sr, up_m = up_r * sm, up_i = up_m * si, up_p = up_i * pd;  // products from the left
-  const V dn_p = pd * dm, dn_i = si * dn_p, dn_m = sm * dn_i, dn_r = sr * dn_m;  // from the right
-  const V inv_a = Math::recip(up_p * dm);
-  const V inv_d = inv_a * dn_r;
-  const V r_eff = ri * rj * (d * dn_m) * inv_a, m_eff = mi * mj * (up_r * dn_i) * inv_a;
-  const V i_eff = ii * ij * (up_m * dn_p) * inv_a;
-  const V keep = Math::select(turn, Math::sqrt(len2 * d2 * (up_i * dm) * inv_a), one);
-  const V overlap_ratio = overlap * up_p * inv_a;
+  V inv_d, r_eff, m_eff, i_eff, keep, overlap_ratio;
+  if constexpr (Uniform) {
+    // R* = R/2, m* = m/2, I* = I/2 exactly; one reciprocal of d, the spring's projection
+    // and the diameter
+    (void)sr, (void)sm, (void)si;
+    const V up_p = d * pd;
+    const V inv_a = Math::recip(up_p * dm);
+    inv_d = inv_a * (pd * dm);
+    r_eff = 0.5 * ri, m_eff = 0.5 * mi, i_eff = 0.5 * ii;
+    keep = Math::select(turn, Math::sqrt(len2 * d2 * (d * dm) * inv_a), one);
+    overlap_ratio = overlap * up_p * inv_a;
+  } else {
+    const V up_r = d * sr, up_m = up_r * sm, up_i = up_m * si, up_p = up_i * pd;  // products from the left
+    const V dn_p = pd * dm, dn_i = si * dn_p, dn_m = sm * dn_i, dn_r = sr * dn_m;  // from the right
+    const V inv_a = Math::recip(up_p * dm);
+    inv_d = inv_a * dn_r;
+    r_eff = ri * rj * (d * dn_m) * inv_a, m_eff = mi * mj * (up_r * dn_i) * inv_a;
+    i_eff = ii * ij * (up_m * dn_p) * inv_a;
+    keep = Math::select(turn, Math::sqrt(len2 * d2 * (up_i * dm) * inv_a), one);
+    overlap_ratio = overlap * up_p * inv_a;
+  }
   const V nx = rx * inv_d, ny = ry * inv_d, nz = rz * inv_d;
   const V wix = sphere_i(kW), wiy = sphere_i(kW + 1), wiz = sphere_i(kW + 2);
   const V wjx = sphere_j(kW), wjy = sphere_j(kW + 1), wjz = sphere_j(kW + 2);
@@ -361,7 +379,7 @@ template <RollingModel Model, class Math, class SphereI, class SphereJ>
 /// OneType: all pairs have the constants s.constants[0], held in registers rather than
 /// gathered contact by contact. Math: LaneMath (a loop the compiler vectorises) or a
 /// vector of kLanes lanes (one type only).
-template <RollingModel Model, bool OneType, class Math = LaneMath>
+template <RollingModel Model, bool OneType, class Math = LaneMath, bool Uniform = false>
 [[gnu::always_inline]] inline double hertz_mindlin_batch(PairBatch& p, const SphereState& s, double dt, double inv_dt) {
   if (p.count == 0) return p.force2_max = 0.0;
   // The lanes up to the next multiple of 8 (the widest vector, AVX-512) get copies of the
@@ -396,10 +414,11 @@ template <RollingModel Model, bool OneType, class Math = LaneMath>
   } else {
     // the spheres' values gathered where they are (Math::sphere_values), not transposed
     static_assert(OneType && PairBatch::kLanes % Math::kLanes == 0);
+    static_assert(!Uniform || Math::kLanes > 1, "(the portable kernel keeps to the general law)");
     typename Math::V overlap_ratio = Math::splat(0.0), force2 = Math::splat(0.0);
     for (int b = 0; b < count; b += Math::kLanes) {
       const auto sphere_i = Math::sphere_values(s, p.slot_i + b, p.ri + b), sphere_j = Math::sphere_values(s, p.slot_j + b, p.rj + b);
-      overlap_ratio = Math::max(overlap_ratio, pair_lanes<Model, Math>(p, first, b, dt, inv_dt, sphere_i, sphere_j));
+      overlap_ratio = Math::max(overlap_ratio, pair_lanes<Model, Math, Uniform>(p, first, b, dt, inv_dt, sphere_i, sphere_j));
       const typename Math::V fx = Math::load(p.fx + b), fy = Math::load(p.fy + b), fz = Math::load(p.fz + b);
       force2 = Math::max(force2, fx * fx + fy * fy + fz * fz);
     }

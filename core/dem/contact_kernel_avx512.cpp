@@ -73,6 +73,7 @@ struct Avx512Math {
 
 template <RollingModel Model>
 double batch(PairBatch& b, const SphereState& s, double dt, double inv_dt) {
+  if (s.uniform_radius != 0.0) return hertz_mindlin_batch<Model, true, Avx512Math, true>(b, s, dt, inv_dt);
   return hertz_mindlin_batch<Model, true, Avx512Math>(b, s, dt, inv_dt);
 }
 }  // namespace

@@ -265,14 +265,17 @@ void Engine::find_early_slots(const std::vector<std::size_t>& bounds) {
 }
 
 void Engine::find_mass_formula() {
-  mass_per_cubed_radius_ = 0.0;
+  mass_per_cubed_radius_ = 0.0, uniform_radius_ = 0.0, masses_unchecked_ = false;
   if (type_count() != 1) return;
   const double c = mass_per_cubed_radius(materials_[0].density);
+  bool uniform = p_.size() > 0;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     const double r = p_.radius[i], m = sphere_mass(materials_[0].density, r);
     if (p_.mass[i] != m || p_.inertia[i] != sphere_inertia(m, r)) return;
+    uniform = uniform && r == p_.radius[0];
   }
   mass_per_cubed_radius_ = c;
+  if (uniform) uniform_radius_ = p_.radius[0];
 }
 
 void Engine::estimate_row_work() {
@@ -385,6 +388,7 @@ void Engine::compute_forces(double dt, bool drift, bool both) {
   const std::size_t nw = walls_.size();
   if (wall_mask_.size() != p_.size()) wall_mask_.resize(p_.size(), 0);
   if (wall_candidates_.size() != p_.size()) find_wall_candidates();
+  if (masses_unchecked_) find_mass_formula();  // (the particle arrays were open for writing)
   for (auto& w : walls_) w.set_time(time_);  // turning walls stand where they are at this time
   p_.f.resize(3 * p_.size());
   p_.t.resize(3 * p_.size());
@@ -491,7 +495,7 @@ void Engine::compute_forces(double dt, bool drift, bool both) {
     // where the batch kernels read the spheres and the pair constants
     SphereState state;
     state.v = p_.v.data(), state.w = p_.w.data(), state.motion = motion_.data();
-    state.mass_per_cubed_radius = mass_per_cubed_radius_;
+    state.mass_per_cubed_radius = mass_per_cubed_radius_, state.uniform_radius = uniform_radius_;
     state.constants = pp_.data();
     // evaluate the gathered contacts and scatter their forces: onto i (this chunk's) and
     // the partner j, directly in this chunk, else through the spill list

@@ -119,10 +119,11 @@ class Engine {
 
   /// Writable: what is written may change the next step's drift, so the last step's
   /// forecast of it is dropped (the next step kicks before its force loop), and the
-  /// masses, so the contact kernel gathers them until the next build.
+  /// masses and radii, so the next force loop looks again whether they are those of the
+  /// radii and all of one radius (the kernel's paths, find_mass_formula).
   ParticleArrays& particles() {
     forecast_.valid = false;
-    mass_per_cubed_radius_ = 0.0;  // (masses may change: looked at again at the next build)
+    masses_unchecked_ = true;  // (masses and radii may change: looked at again before the next forces)
     return p_;
   }
   const ParticleArrays& particles() const { return p_; }
@@ -265,6 +266,12 @@ class Engine {
   // one type, and every sphere's mass and inertia add()'s for its radius: the density's
   // 4/3 pi rho (SphereState::mass_per_cubed_radius), else 0; found at each build
   double mass_per_cubed_radius_ = 0.0;
+  // and with it, every sphere's radius where they are all the same (uniform_radius: the
+  // kernel then takes another path, of other bits, so the writable particles() only marks
+  // them unchecked and the next force loop looks again, finding what it found before
+  // where nothing changed)
+  double uniform_radius_ = 0.0;
+  bool masses_unchecked_ = false;
   void find_mass_formula();
   /// What the half kicks read and write: the particle arrays and the motion records.
   HalfKick kick_arrays();
