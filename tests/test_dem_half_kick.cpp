@@ -87,6 +87,26 @@ TEST(DemHalfKick, TheVectorKicksGiveThePortableKicksBitForBit) {
         }
 }
 
+TEST(DemHalfKick, SpheresOfOneMassNeedNotBeRead) {
+  // Where every sphere has one mass and inertia (HalfKick::uniform_mass: the engine's
+  // spheres of one radius), the vector code takes them once, not from the arrays (here
+  // poisoned where it reads them): the portable code's bits, reading them
+  if (!has_avx512()) GTEST_SKIP() << "no AVX-512 here: the portable kicks are the only ones";
+  for (KickPart part : {KickPart::first, KickPart::second, KickPart::second_forecast, KickPart::both}) {
+    Spheres a(203, false), b(203, false);
+    for (Spheres* s : {&a, &b})
+      for (std::size_t i = 0; i < 203; ++i) s->mass[i] = a.mass[0], s->inertia[i] = a.inertia[0];
+    b.kick.uniform_mass = b.mass[0], b.kick.uniform_inertia = b.inertia[0];
+    std::vector<double> poisoned_mass(203, std::nan("")), poisoned_inertia(203, std::nan(""));
+    for (std::size_t i = 200; i < 203; ++i) poisoned_mass[i] = b.mass[0], poisoned_inertia[i] = b.inertia[0];  // (the plain tail reads them)
+    b.kick.mass = poisoned_mass.data(), b.kick.inertia = poisoned_inertia.data();
+    const DriftSums sa = half_kick_portable(a.kick, 0, 203, kHalfDt, kDt, part);
+    const DriftSums sb = half_kick(b.kick, 0, 203, kHalfDt, kDt, part);
+    EXPECT_EQ(differing(a.state(), b.state()), 0u) << "part " << static_cast<int>(part);
+    EXPECT_TRUE(same_bits(sa.v2_max, sb.v2_max)) << "part " << static_cast<int>(part);
+  }
+}
+
 TEST(DemHalfKick, TheKicksAreVelocityVerletsHalfSteps) {
   // v += h F / m, w += h T / I; the first also drifts x += dt v with the new v and
   // records that half step and the mass and inertia; the second leaves x alone

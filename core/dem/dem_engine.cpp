@@ -606,6 +606,7 @@ void Engine::compute_forces(double dt, bool drift, bool both) {
     walk.partner = near_partners, walk.slot = near_slots, walk.size = read_near ? near.size : 0;
     walk.springs = springs, walk.holds = holds, walk.stride = history_stride;
     walk.x = x, walk.radius = radius, walk.type = type, walk.types = nt_types, walk.motion = state.motion;
+    walk.uniform_radius = uniform_radius_;
     walk.periodic = periodic, walk.box = box;
     walk.force = force, walk.torque = torque;
     for (int e = 0; e < 3; ++e) walk.gravity[e] = gravity[e];
@@ -856,6 +857,8 @@ HalfKick Engine::kick_arrays() {
   HalfKick k;
   k.x = p_.x.data(), k.v = p_.v.data(), k.w = p_.w.data(), k.f = p_.f.data(), k.t = p_.t.data();
   k.mass = p_.mass.data(), k.inertia = p_.inertia.data(), k.motion = motion_.data();
+  if (masses_unchecked_) find_mass_formula();
+  if (uniform_radius_ != 0.0) k.uniform_mass = p_.mass[0], k.uniform_inertia = p_.inertia[0];  // (all the same)
   return k;
 }
 

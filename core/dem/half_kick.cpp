@@ -137,13 +137,19 @@ __attribute__((DEMVOF_AVX512_TARGET)) DriftSums kick_avx512(const HalfKick& k, s
   const __m512i spread1 = _mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5);
   const __m512i spread2 = _mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7);
   const __m512d h = _mm512_set1_pd(half_dt), step = _mm512_set1_pd(dt), limit2 = _mm512_set1_pd(k.moved_limit2);
+  // spheres of one mass and inertia: those and their factors once (the same values and
+  // quotients as per slot, so the same bits)
+  const bool uniform = k.uniform_mass != 0.0;
+  const __m512d mass_u = _mm512_set1_pd(k.uniform_mass), inertia_u = _mm512_set1_pd(k.uniform_inertia);
+  const __m512d im_u = _mm512_div_pd(h, mass_u), iI_u = _mm512_div_pd(h, inertia_u);
   __m512d v2_max = _mm512_setzero_pd(), r2_max = _mm512_setzero_pd();
   __mmask8 moved = 0;
   std::size_t i = lo;
   for (; i + 8 <= hi; i += 8) {
     const std::size_t b = 3 * i;
-    const __m512d mass = _mm512_loadu_pd(a_mass + i), inertia = _mm512_loadu_pd(a_inertia + i);
-    const __m512d im = _mm512_div_pd(h, mass), iI = _mm512_div_pd(h, inertia);
+    const __m512d mass = uniform ? mass_u : _mm512_loadu_pd(a_mass + i);
+    const __m512d inertia = uniform ? inertia_u : _mm512_loadu_pd(a_inertia + i);
+    const __m512d im = uniform ? im_u : _mm512_div_pd(h, mass), iI = uniform ? iI_u : _mm512_div_pd(h, inertia);
     const __m512d im0 = _mm512_permutexvar_pd(spread0, im), im1 = _mm512_permutexvar_pd(spread1, im);
     const __m512d im2 = _mm512_permutexvar_pd(spread2, im);
     const __m512d iI0 = _mm512_permutexvar_pd(spread0, iI), iI1 = _mm512_permutexvar_pd(spread1, iI);

@@ -23,6 +23,9 @@ struct HalfKick {
   const double* t = nullptr;
   const double* mass = nullptr;
   const double* inertia = nullptr;
+  /// Non-zero where every sphere has this mass and inertia (Engine: spheres of one
+  /// radius): the vector code then reads neither array and divides once.
+  double uniform_mass = 0.0, uniform_inertia = 0.0;
   double* motion = nullptr;             ///< written by the first half kick only
   const double* x_at_build = nullptr;   ///< null: no list to check against
   double moved_limit2 = 0.0;            ///< (skin / 2)^2, as NeighborList::moved_beyond_half_skin

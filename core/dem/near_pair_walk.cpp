@@ -111,8 +111,10 @@ __attribute__((DEMVOF_AVX512_TARGET)) std::size_t walk_avx512(const NearWalk& w,
       r[e] = _mm512_sub_pd(_mm512_mask_i64gather_pd(zero, valid, i3, xe, 8), _mm512_mask_i64gather_pd(zero, valid, j3, xe, 8));
       if (w.periodic && w.box.on[static_cast<std::size_t>(e)]) r[e] = nearest_image(r[e], w.box.length[static_cast<std::size_t>(e)]);
     }
-    const __m512d ri = _mm512_mask_i64gather_pd(zero, valid, i, w.radius, 8);
-    const __m512d rj = _mm512_mask_i64gather_pd(zero, valid, j, w.radius, 8);
+    // (spheres of one radius: the radii not gathered; the lanes past `valid` are not read)
+    const bool uniform = w.uniform_radius != 0.0;
+    const __m512d ri = uniform ? _mm512_set1_pd(w.uniform_radius) : _mm512_mask_i64gather_pd(zero, valid, i, w.radius, 8);
+    const __m512d rj = uniform ? ri : _mm512_mask_i64gather_pd(zero, valid, j, w.radius, 8);
     const __m512d rs = _mm512_add_pd(ri, rj);
     const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r[0], r[0]), _mm512_mul_pd(r[1], r[1])), _mm512_mul_pd(r[2], r[2]));
     const __mmask8 touching = _mm512_mask_cmp_pd_mask(valid, d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);

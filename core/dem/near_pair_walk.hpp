@@ -34,6 +34,7 @@ struct NearWalk {
   // the spheres
   const double* x = nullptr;       ///< 3 per slot
   const double* radius = nullptr;
+  double uniform_radius = 0.0;     ///< non-zero: every sphere's (then not read per pair)
   const double* type = nullptr;    ///< read only with more than one type
   std::size_t types = 1;
   const double* motion = nullptr;  ///< the motion records (the mass for gravity)
