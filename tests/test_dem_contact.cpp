@@ -967,6 +967,45 @@ TEST(DemNeighbors, ARunThatFusesTheHalfKicksGivesTheSameStepsBitForBit) {
   }
 }
 
+TEST(DemNeighbors, ARunRestartedFromACheckpointKeepsItsBoundAndItsBits) {
+  // A restart reads the list from the checkpoint instead of building it: the bound of
+  // the fused kicks must count the list's partners there too (K = 0 would let a drift
+  // leave half the skin unnoticed), and the run must go on as the uninterrupted one.
+  const auto make = [](Engine& eng) {
+    const double L = 0.03;
+    for (int a = 0; a < 3; ++a) {
+      Wall lo, hi;
+      lo.point = Vec3::Zero(), lo.normal = Vec3::Unit(a);
+      hi.point = Vec3(L, L, 0.06), hi.normal = -Vec3::Unit(a);
+      eng.add_wall(lo);
+      if (a < 2) eng.add_wall(hi);
+    }
+  };
+  EngineSettings s = settings(0.5, 0.5, 0.05);
+  s.gravity = Vec3(0, 0, -9.81);
+  Engine a(s), b(s);
+  make(a), make(b);
+  RandomFillSpec fill;
+  fill.radius = kR, fill.lower = Vec3::Constant(1.05 * kR), fill.upper = Vec3(0.03 - 1.05 * kR, 0.03 - 1.05 * kR, 0.03);
+  fill.count = 1500, fill.seed = 11;
+  const auto x = random_fill_positions(fill);
+  for (std::size_t i = 0; i < x.size(); ++i) a.add(x[i], kR, static_cast<double>(i), 0, Vec3(0, 0, -0.5));
+  const double dt = 0.1 * a.rayleigh_time();
+  a.prepare(dt);
+  a.run(1500, dt);
+  b.deserialize(a.serialize());
+  a.run(1, dt), b.run(1, dt);  // (the walls' candidates are found again in the force loop)
+  EXPECT_GT(a.contacts_bound(), 6u);
+  EXPECT_EQ(b.contacts_bound(), a.contacts_bound());
+  a.run(1500, dt), b.run(1500, dt);
+  EXPECT_GT(b.fused_half_kicks(), 1400);
+  const auto sa = a.serialize(), sb = b.serialize();
+  ASSERT_EQ(sa.size(), sb.size());
+  std::size_t differ = 0;
+  for (std::size_t k = 0; k < sa.size(); ++k) differ += std::memcmp(&sa[k], &sb[k], sizeof(double)) != 0;
+  EXPECT_EQ(differ, 0u);
+}
+
 TEST(DemNeighbors, ASphereMovedBetweenStepsIsInTheNextForceLoop) {
   // The second half kick forecasts whether the next drift leaves the skin; a sphere
   // moved by hand in between (the writable particles()) must not be missed: the next

@@ -223,15 +223,7 @@ void Engine::rebuild() {
   }
   list_.build(p_, skin_, previous);
   find_mass_formula();
-  {  // the most partners a sphere has in the list: its row and the rows it is in
-    const NeighborList::Rows rows = list_.rows();
-    std::vector<std::uint32_t> degree(n, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      degree[i] += static_cast<std::uint32_t>(rows.offsets[i + 1] - rows.offsets[i]);
-      for (std::size_t k = rows.offsets[i]; k < rows.offsets[i + 1]; ++k) ++degree[rows.neighbors[k]];
-    }
-    max_list_degree_ = n ? *std::max_element(degree.begin(), degree.end()) : 0;
-  }
+  find_list_degree();
   skin_drift_ = 0.0;    // every sphere at its build position
   near_valid_ = false;  // made anew from the new list
   find_wall_candidates();
@@ -262,6 +254,20 @@ void Engine::find_early_slots(const std::vector<std::size_t>& bounds) {
     std::sort(e.begin(), e.end());
     e.erase(std::unique(e.begin(), e.end()), e.end());
   }
+}
+
+void Engine::find_list_degree() {
+  // the most partners a sphere has in the list: its row and the rows it is in
+  const std::size_t n = p_.size();
+  max_list_degree_ = 0;
+  if (!list_.built_for(p_)) return;  // (no fused kicks then)
+  const NeighborList::Rows rows = list_.rows();
+  std::vector<std::uint32_t> degree(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    degree[i] += static_cast<std::uint32_t>(rows.offsets[i + 1] - rows.offsets[i]);
+    for (std::size_t k = rows.offsets[i]; k < rows.offsets[i + 1]; ++k) ++degree[rows.neighbors[k]];
+  }
+  max_list_degree_ = n ? *std::max_element(degree.begin(), degree.end()) : 0;
 }
 
 void Engine::find_mass_formula() {
@@ -1101,6 +1107,7 @@ void Engine::deserialize(const std::vector<double>& d) {
   near_valid_ = false;       // and the near lists from the positions
   estimate_row_work();       // and so is the threads' split
   find_mass_formula();
+  find_list_degree();        // (the bound of Engine::run's fused kicks)
   // walls in contact: those with a non-zero history (clearing a zero one is a no-op, so
   // this reproduces the uninterrupted run exactly)
   wall_mask_.assign(n, 0);

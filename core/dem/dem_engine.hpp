@@ -147,6 +147,9 @@ class Engine {
   long drifts_in_force_loop() const { return drifts_in_loop_; }
   /// Steps of run() whose force loop also did the last step's second half kick.
   long fused_half_kicks() const { return fused_kicks_; }
+  /// The most contacts a sphere can have until the next build, list partners and
+  /// candidate walls: the K of the bound that lets run() fuse the half kicks (theory D-6b).
+  std::size_t contacts_bound() const { return max_list_degree_ + max_candidate_walls_; }
   /// The near lists' margin: pairs closer than it beyond contact are in them (m).
   double near_margin() const { return kNearMarginOfSkin * skin_; }
   static constexpr double kNearMarginOfSkin = 0.25;
@@ -273,6 +276,8 @@ class Engine {
   double uniform_radius_ = 0.0;
   bool masses_unchecked_ = false;
   void find_mass_formula();
+  /// max_list_degree_ from the list (at each build and after a restart).
+  void find_list_degree();
   /// What the half kicks read and write: the particle arrays and the motion records.
   HalfKick kick_arrays();
   /// The half kick without a fluid (half_kick.hpp), on equal shares of the slots.
