@@ -843,15 +843,14 @@ bool Engine::kick(double half_dt, double dt) {
   // the force loop (then listed, no fluid)
   const bool forecast = !Drift && s_.drift_in_force_loop && listed;
   const DriftSums sums = kick_spheres(half_dt, dt, Drift ? KickPart::first : forecast ? KickPart::second_forecast : KickPart::second);
-  const double rounding = kDriftRounding * list_.skin();
   if constexpr (Drift) {
     // the largest distance from the build, as checked (rounded up)
-    if (listed) skin_drift_ = std::sqrt(sums.r2_max) * (1.0 + 1e-12) + rounding;
+    if (listed) skin_drift_ = skin_drift_after(0.0, std::sqrt(sums.r2_max));
   } else if (forecast) {
     // The next drift's bound: this one plus its largest step. Below half the skin with
     // room for the rounding, the check the first half kick makes (r2 > (skin / 2)^2 for
     // some sphere) cannot hold: the next step may skip it and kick in its force loop.
-    const double bound = skin_drift_ + dt * std::sqrt(sums.v2_max) * (1.0 + 1e-12) + rounding;
+    const double bound = skin_drift_after(skin_drift_, dt * std::sqrt(sums.v2_max));
     forecast_ = {bound < 0.5 * list_.skin() * (1.0 - 1e-6), dt, p_.size(), sums.v2_max, bound};
   }
   moved = sums.moved ? 1 : 0, v2_max = sums.v2_max;
@@ -863,13 +862,13 @@ HalfKick Engine::kick_arrays() {
   HalfKick k;
   k.x = p_.x.data(), k.v = p_.v.data(), k.w = p_.w.data(), k.f = p_.f.data(), k.t = p_.t.data();
   k.mass = p_.mass.data(), k.inertia = p_.inertia.data(), k.motion = motion_.data();
-  if (masses_unchecked_) find_mass_formula();
   if (uniform_radius_ != 0.0) k.uniform_mass = p_.mass[0], k.uniform_inertia = p_.inertia[0];  // (all the same)
   return k;
 }
 
 DriftSums Engine::kick_spheres(double half_dt, double dt, KickPart part) {
   const long n = static_cast<long>(p_.size());
+  if (masses_unchecked_) find_mass_formula();  // (kick_arrays: the one mass, where there is one)
   HalfKick k = kick_arrays();
   if (list_.built_for(p_)) k.x_at_build = list_.positions_at_build().data(), k.moved_limit2 = 0.25 * list_.skin() * list_.skin();
   k.box = list_.box();
@@ -939,7 +938,7 @@ void Engine::advance(double dt, bool more) {
     drift_v2_max_ = loop_v2_max_;
     const double step_max = dt * std::sqrt(loop_v2_max_);
     if (near_builds_ == near_builds_before) near_drift_ = near_before + step_max;
-    skin_drift_ = skin_before + step_max * (1.0 + 1e-12) + kDriftRounding * list_.skin();
+    skin_drift_ = skin_drift_after(skin_before, step_max);
   }
   if (more && fuse_next(dt)) {
     kick_pending_ = true;
@@ -958,7 +957,7 @@ bool Engine::fuse_next(double dt) {
   const double contacts = static_cast<double>(max_list_degree_ + max_candidate_walls_);
   const double accel = s_.gravity.norm() + contacts * std::sqrt(force2_max_) / mass_min_;
   const double speed = (std::sqrt(drift_v2_max_) + dt * accel) * (1.0 + 1e-9);
-  const double bound = skin_drift_ + dt * speed * (1.0 + 1e-12) + kDriftRounding * list_.skin();
+  const double bound = skin_drift_after(skin_drift_, dt * speed);
   if (!(bound < 0.5 * list_.skin() * (1.0 - 1e-6))) return false;  // (a NaN too: the next step checks)
   pending_speed_ = speed, pending_bound_ = bound;
   return true;

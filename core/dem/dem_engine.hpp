@@ -234,6 +234,8 @@ class Engine {
   // rounding of the positions: enough for coordinates up to about a thousand metres).
   double skin_drift_ = std::numeric_limits<double>::infinity();
   static constexpr double kDriftRounding = 1e-9;
+  /// The bound after a drift whose largest step is `step`, from the bound `from`.
+  double skin_drift_after(double from, double step) const { return from + step * (1.0 + 1e-12) + kDriftRounding * list_.skin(); }
   // the second half kick's forecast of the next step's first (half_kick.hpp): valid when
   // skin_drift_ and that drift's largest step stay within half the skin, for that step
   // if it takes the same dt on the same spheres with nothing written between
@@ -278,7 +280,8 @@ class Engine {
   void find_mass_formula();
   /// max_list_degree_ from the list (at each build and after a restart).
   void find_list_degree();
-  /// What the half kicks read and write: the particle arrays and the motion records.
+  /// What the half kicks read and write: the particle arrays and the motion records
+  /// (find_mass_formula must have run since the arrays were last opened for writing).
   HalfKick kick_arrays();
   /// The half kick without a fluid (half_kick.hpp), on equal shares of the slots.
   DriftSums kick_spheres(double half_dt, double dt, KickPart part);
