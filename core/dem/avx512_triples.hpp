@@ -26,6 +26,36 @@ __attribute__((DEMVOF_AVX512_TARGET, always_inline)) inline Components component
           _mm512_permutex2var_pd(_mm512_permutex2var_pd(a0, z01, a1), z2, a2)};
 }
 
+/// Eight rows of eight values (one a slot: r[l] holds slot l's values) into eight columns
+/// (out[c] holds value c of the eight slots): 24 permutes on the shuffle port, where the
+/// eight gathers of the same columns were 64 loads, and on some processors (AMD's Zen 5)
+/// a gather's loads are issued several times slower than plain ones.
+__attribute__((DEMVOF_AVX512_TARGET, always_inline)) inline void transpose8(const __m512d (&r)[8], __m512d (&out)[8]) {
+  __m512d t[8];  // pairs of rows interleaved: values 0 2 4 6 and 1 3 5 7
+  for (int l = 0; l < 8; l += 2) t[l] = _mm512_unpacklo_pd(r[l], r[l + 1]), t[l + 1] = _mm512_unpackhi_pd(r[l], r[l + 1]);
+  const __m512i low = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13), high = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  __m512d u[8];  // four rows' values c and c + 4, c = 0 1 2 3, for rows 0-3 and 4-7
+  for (int h = 0; h < 8; h += 4) {
+    u[h + 0] = _mm512_permutex2var_pd(t[h], low, t[h + 2]);
+    u[h + 1] = _mm512_permutex2var_pd(t[h + 1], low, t[h + 3]);
+    u[h + 2] = _mm512_permutex2var_pd(t[h], high, t[h + 2]);
+    u[h + 3] = _mm512_permutex2var_pd(t[h + 1], high, t[h + 3]);
+  }
+  for (int c = 0; c < 4; ++c) {
+    out[c] = _mm512_shuffle_f64x2(u[c], u[4 + c], 0x44);
+    out[c + 4] = _mm512_shuffle_f64x2(u[c], u[4 + c], 0xEE);
+  }
+}
+
+/// A slot's triple as the four values a row of transpose8 takes (the fourth zero): a
+/// masked load, which reads nothing past the triple (the last slot's ends the array).
+__attribute__((DEMVOF_AVX512_TARGET, always_inline)) inline __m256d triple(const double* a) { return _mm256_maskz_loadu_pd(0x7, a); }
+
+/// Two triples as one row of transpose8: a's values 0-2 and b's 4-6.
+__attribute__((DEMVOF_AVX512_TARGET, always_inline)) inline __m512d triples(const double* a, const double* b) {
+  return _mm512_insertf64x4(_mm512_castpd256_pd512(triple(a)), triple(b), 1);
+}
+
 }  // namespace
 }  // namespace demvof::dem
 #endif

@@ -4,6 +4,8 @@
 // that no AVX-512 copy of a shared inline function can stand in for the portable one.
 #include "dem/contact_kernel_avx512.hpp"
 
+#include "dem/avx512_triples.hpp"
+
 #if defined(__x86_64__) && defined(__AVX512F__) && defined(__AVX512DQ__)
 #include <immintrin.h>
 
@@ -46,28 +48,39 @@ struct Avx512Math {
   static V select(M m, V a, V b) { return m ? a : b; }
   static M both(M a, M b) { return a & b; }
   static double largest(V v) { return _mm512_reduce_max_pd(reinterpret_cast<__m512d>(v)); }
-  /// The lanes' spheres' values (motion::kV ...) gathered from the particle arrays and
-  /// the motion records: the load ports take them, where the transposes of the other
-  /// kernel (transpose_motion) were shuffles on the port the arithmetic also needs.
+  /// The lanes' spheres' values (motion::kV ...): per sphere its v and w (a row of
+  /// four and four) and its motion record (a row of eight) loaded whole and transposed
+  /// in registers (transpose8). They were 28 gathers for the two spheres; on AMD's Zen 5
+  /// a gather's eight loads issue several times slower than eight plain ones, and the 48
+  /// permutes instead took 0.88 of the bed's CPU time (2026-12-16, sharing).
   /// Mass and inertia are computed from the radii instead where the engine says they are
-  /// the radii's (SphereState::mass_per_cubed_radius): four gathers of 28 fewer.
+  /// the radii's (SphereState::mass_per_cubed_radius), and the records' columns unused.
   struct Spheres {
     const SphereState* s;
-    __m512i at3, at8;  // the slots times 3 (v, w) and times motion::kStride
     const double* radius;  // the lanes' radii in the batch
+    __m512d vw[8];   // v x y z, 0, w x y z, 0 of the lanes
+    __m512d rec[8];  // the records' values
     V mass() const { return ((s->mass_per_cubed_radius * load(radius)) * load(radius)) * load(radius); }
     V operator()(std::size_t c) const {
       using namespace motion;
       if (s->mass_per_cubed_radius != 0.0 && c == kMass) return mass();
       if (s->mass_per_cubed_radius != 0.0 && c == kInertia) return ((0.4 * mass()) * load(radius)) * load(radius);
-      const double* base = c < kW ? s->v + c : c < kRecord ? s->w + (c - kW) : s->motion + (c - kRecord);
-      return reinterpret_cast<V>(_mm512_i64gather_pd(c < kRecord ? at3 : at8, base, 8));
+      if (c >= kRecord) return reinterpret_cast<V>(rec[c - kRecord]);
+      return reinterpret_cast<V>(vw[c < kW ? c : c - kW + 4]);
     }
   };
   static Spheres sphere_values(const SphereState& s, const std::size_t* slots, const double* radii) {
     static_assert(motion::kStride == 8);
-    const __m512i i = _mm512_load_si512(slots);  // the batch's lanes: 64-byte aligned
-    return {&s, _mm512_add_epi64(_mm512_slli_epi64(i, 1), i), _mm512_slli_epi64(i, 3), radii};
+    Spheres out{&s, radii, {}, {}};
+    __m512d r[8];
+    for (int l = 0; l < 8; ++l) {
+      const std::size_t i = slots[l];
+      r[l] = triples(s.v + 3 * i, s.w + 3 * i);
+    }
+    transpose8(r, out.vw);
+    for (int l = 0; l < 8; ++l) r[l] = _mm512_loadu_pd(s.motion + motion::kStride * slots[l]);
+    transpose8(r, out.rec);
+    return out;
   }
 };
 

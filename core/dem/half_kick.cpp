@@ -271,6 +271,20 @@ void DriftAhead::move_down_to(std::size_t i) {
   }
   move(lo, hi);
   done = lo;
+  // The block below, asked for now: the loop reaches it in a few rows, and its old forces
+  // and torques (and its positions and velocities) then came from memory while the kick
+  // waited (the blocks run downwards, each upwards, a stream the prefetchers of AMD's
+  // Zen 5 did not follow: the kick took 10.5 % of the bed's time there, then 4.5 %)
+  if (lo >= floor + kBlock) {
+    const std::size_t b = 3 * (lo - kBlock);
+    for (std::size_t o = 0; o < 3 * kBlock; o += 8) {
+      __builtin_prefetch(kick.f + b + o);
+      __builtin_prefetch(kick.t + b + o);
+      __builtin_prefetch(kick.v + b + o, 1);
+      __builtin_prefetch(kick.w + b + o, 1);
+      __builtin_prefetch(kick.x + b + o, 1);
+    }
+  }
 }
 
 }  // namespace demvof::dem

@@ -101,14 +101,20 @@ __attribute__((DEMVOF_AVX512_TARGET)) std::size_t walk_avx512(const NearWalk& w,
         __builtin_prefetch(w.x + 3 * (next_row - kRowsAhead));
       }
     }
-    // partner j, row i, and their coordinates' places 3 i, 3 j
+    // partner j and row i
     const __m512i j = _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(valid, w.partner + m));
     const __m512i i = _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(valid, w.slot + m));
-    const __m512i i3 = _mm512_add_epi64(_mm512_add_epi64(i, i), i), j3 = _mm512_add_epi64(_mm512_add_epi64(j, j), j);
+    // (the positions as rows of i's and j's triples, transposed: not gathered; a lane past
+    // `valid` reads slot 0's)
+    __m512d rows[8], columns[8];
+    for (std::size_t l = 0; l < kChunk; ++l) {
+      const std::size_t at_i = l < n ? w.slot[m + l] : 0, at_j = l < n ? w.partner[m + l] : 0;
+      rows[l] = triples(w.x + 3 * at_i, w.x + 3 * at_j);
+    }
+    transpose8(rows, columns);
     __m512d r[3];
     for (int e = 0; e < 3; ++e) {
-      const double* xe = w.x + e;
-      r[e] = _mm512_sub_pd(_mm512_mask_i64gather_pd(zero, valid, i3, xe, 8), _mm512_mask_i64gather_pd(zero, valid, j3, xe, 8));
+      r[e] = _mm512_maskz_sub_pd(valid, columns[e], columns[4 + e]);
       if (w.periodic && w.box.on[static_cast<std::size_t>(e)]) r[e] = nearest_image(r[e], w.box.length[static_cast<std::size_t>(e)]);
     }
     // (spheres of one radius: the radii not gathered; the lanes past `valid` are not read)
