@@ -51,8 +51,8 @@ struct Avx512Math {
   /// The lanes' spheres' values (motion::kV ...): per sphere its v and w (a row of
   /// four and four) and its motion record (a row of eight) loaded whole and transposed
   /// in registers (transpose8). They were 28 gathers for the two spheres; on AMD's Zen 5
-  /// a gather's eight loads issue several times slower than eight plain ones, and the 48
-  /// permutes instead took 0.88 of the bed's CPU time (2026-12-16, sharing).
+  /// the loads and 48 permutes instead took 0.88 of the bed's CPU time (2026-12-16,
+  /// sharing one core).
   /// Mass and inertia are computed from the radii instead where the engine says they are
   /// the radii's (SphereState::mass_per_cubed_radius), and the records' columns unused.
   struct Spheres {
