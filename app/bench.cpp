@@ -267,7 +267,10 @@ std::vector<nlohmann::json> bench_stirred_tank(const std::string& cases_dir, int
       const std::string file = cases_dir + "/" + name + ".toml";
       const std::string cells = "domain.cells=[" + std::to_string(n) + "," + std::to_string(n) + "," +
                                 std::to_string(n * 13 / 10) + "]";
-      const CaseParameters p = load_case_file(case_schema(), file, {cells});
+      // the fluid alone, laminar: the cases' particles, coupling and RSM are off
+      const CaseParameters p = load_case_file(case_schema(), file,
+                                              {cells, "particles.model=\"none\"", "coupling.model=\"none\"",
+                                               "turbulence.model=\"laminar\""});
       const Grid g = make_grid(p);
       const auto t0 = Clock::now();
       const geometry::TankParts t = geometry::build_tank(p, g);
@@ -282,7 +285,8 @@ std::vector<nlohmann::json> bench_stirred_tank(const std::string& cases_dir, int
       (void)v;
     }
   nlohmann::json run = fluid_run("flat-baffled-4mm-400rpm", "", steps, 0.0, cases_dir + "/flat-baffled.toml",
-                                 {"output.progress_interval=1e9"});
+                                 {"output.progress_interval=1e9", "particles.model=\"none\"", "coupling.model=\"none\"",
+                                  "turbulence.model=\"laminar\""});
   out.push_back(run);
   return out;
 }
@@ -293,7 +297,8 @@ std::vector<nlohmann::json> bench_turbulence(const std::string& cases_dir, int s
   std::vector<nlohmann::json> out;
   double laminar = 0.0;
   for (const char* model : {"laminar", "k_epsilon", "rsm", "wale", "laminar"}) {
-    std::vector<std::string> o = {"output.progress_interval=1e9", std::string("turbulence.model=\"") + model + "\""};
+    std::vector<std::string> o = {"output.progress_interval=1e9", std::string("turbulence.model=\"") + model + "\"",
+                                  "particles.model=\"none\"", "coupling.model=\"none\""};
     if (!cells.empty()) o.push_back("domain.cells=" + cells);
     nlohmann::json run = fluid_run(std::string("tank-") + model, "", steps, 0.0, cases_dir + "/flat-unbaffled.toml", o);
     const double rate = run["cell_steps_per_s"].get<double>();

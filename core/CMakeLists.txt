@@ -48,6 +48,7 @@ add_library(demvof_core STATIC
   solver/simulation.cpp
   solver/case_setup.cpp
   dem/particles.cpp
+  dem/bed_file.cpp
   dem/contact_parameters.cpp
   dem/neighbor_list.cpp
   dem/distance_field.cpp

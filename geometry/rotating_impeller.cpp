@@ -103,9 +103,15 @@ void RotatingImpeller::force(State& state, double dt) {
   const Grid& g = state.grid;
   const double theta = angle(state.time + dt);  // where the impeller is at the end of the step
   const auto& alpha = state.fields.get("alpha");
-  const double h = g.h(), half = 0.5 * h;
+  const auto& pressure = state.fields.get("pressure");
+  const double h = g.h(), half = 0.5 * h, ih = 1.0 / h;
+  // The moment of the blades on the fluid: on the faces it holds at omega x r, the
+  // momentum the forcing adds this step, rho (omega x r - u*) / dt, and the pressure the
+  // projection could not pass through them, grad p: that of the last step, on the faces
+  // forced then (closed to the projection, see TwoPhaseFlow::project).
   double torque = 0.0;
   long forced = 0;
+  pocket_cells_ = 0;
   // only the box around the impeller's reach and the shaft column is visited
   Index3 lo{0, 0, 0}, top{0, 0, 0};
   const double zmin[3] = {axis_[0] - reach_, axis_[1] - reach_, z_lo_};
@@ -131,11 +137,15 @@ void RotatingImpeller::force(State& state, double dt) {
           if (i < g.nx() && j < g.ny() && k < g.nz())
             blade[f] = c == 0 ? -omega_ * (x[1] - axis_[1]) : omega_ * (x[0] - axis_[0]);  // at the cell centre
           x[c] -= half;  // the face centre
-          const double rx = x[0] - axis_[0], ry = x[1] - axis_[1];
-          const double r = std::hypot(rx, ry);
+          const double r = std::hypot(x[0] - axis_[0], x[1] - axis_[1]);
           const bool in_shaft = has_shaft_ && r <= shaft_radius_ + half && x[2] >= shaft_from_ && x[2] <= shaft_to_;
           bool solid = in_shaft;
           if (!solid && r <= reach_ && x[2] >= z_lo_ && x[2] <= z_hi_) solid = frame_distance(to_frame(x, theta)) < half;
+          const double rx = x[0] - axis_[0], ry = x[1] - axis_[1];
+          if (mark[f] > 0.5) {
+            const double fp = (pressure[f] - pressure[f - sc]) * ih;
+            torque += (c == 0 ? -ry * fp : rx * fp) * h * h * h;
+          }
           mark[f] = solid ? 1.0 : 0.0;
           if (!solid) continue;
           const double us = c == 0 ? -omega_ * ry : omega_ * rx;  // (omega z) x r
@@ -159,19 +169,128 @@ void RotatingImpeller::force(State& state, double dt) {
         const double r = std::hypot(x[0] - axis_[0], x[1] - axis_[1]);
         const long f = g.index(i, j, k);
         mark_z[f] = 0.0;
+        // the shaft is solid along its length too: its column of cells is no channel
+        const bool in_shaft = has_shaft_ && r <= shaft_radius_ + half && x[2] >= shaft_from_ && x[2] <= shaft_to_;
+        if (in_shaft) {
+          w[f] = 0.0, mark_z[f] = 1.0;
+          continue;
+        }
         if (r > reach_ || x[2] < z_lo_ || x[2] > z_hi_) continue;
         if (frame_distance(to_frame(x, theta)) < half) w[f] = 0.0, mark_z[f] = 1.0;
       }
-  torque_ = torque;
+  close_pockets(state, lo, top, dt, torque, forced);
+  // A face the blade reaches this step takes the blade's velocity at once, whatever the
+  // step: its impulse divided by a step a thousandth of the usual one read as a torque a
+  // thousand times the drive's. The reported torque is the mean over the time the blade
+  // tip takes to cross a cell (exponential, so a restart needs one number), in which a
+  // cell's faces are reached about once.
+  const double tau = h / std::max(1e-300, std::abs(omega_) * 0.5 * parts_.impeller.diameter);
+  const double keep = std::exp(-dt / tau);
+  torque_ = has_torque_ ? keep * torque_ + (1.0 - keep) * torque : torque;
+  has_torque_ = true;
+  step_torque_ = torque;
   forced_faces_ = forced;
+}
+
+void RotatingImpeller::close_pockets(State& state, const Index3& lo, const Index3& top, double dt, double& torque,
+                                     long& forced) {
+  // Cells that only forced faces connect to the rest of the fluid (inside a hub, between
+  // a blade's faces) would be pressure cells without a boundary value, whose right-hand
+  // side (the porosity's change, the face porosity under the blade's velocity) has no
+  // solution: the projection broke down there. They are solid: all their faces take the
+  // blade's velocity. Found by a walk through the open faces from the sides and the
+  // bottom of the forcing box, which lie outside the impeller's reach (its top may be
+  // the vessel's lid).
+  const Grid& g = state.grid;
+  Index3 hi;
+  for (int d = 0; d < 3; ++d) hi[static_cast<std::size_t>(d)] = std::min(top[static_cast<std::size_t>(d)], g.n(d));
+  const int nx = hi[0] - lo[0], ny = hi[1] - lo[1], nz = hi[2] - lo[2];
+  if (nx <= 2 || ny <= 2 || nz <= 2) return;
+  const double* mark[3] = {state.fields.get(impeller_face_name(0)).data(), state.fields.get(impeller_face_name(1)).data(),
+                           state.fields.get(impeller_face_name(2)).data()};
+  auto box = [&](int i, int j, int k) { return static_cast<std::size_t>(i + nx * (j + static_cast<long>(ny) * k)); };
+  reached_.assign(static_cast<std::size_t>(nx) * ny * nz, 0);
+  walk_.clear();
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        if (i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1) {
+          reached_[box(i, j, k)] = 1;
+          walk_.push_back({i, j, k});
+        }
+  while (!walk_.empty()) {
+    const Index3 q = walk_.back();
+    walk_.pop_back();
+    for (int d = 0; d < 3; ++d)
+      for (int side = 0; side < 2; ++side) {
+        Index3 n = q;
+        n[static_cast<std::size_t>(d)] += side ? 1 : -1;
+        if (n[0] < 0 || n[1] < 0 || n[2] < 0 || n[0] >= nx || n[1] >= ny || n[2] >= nz) continue;
+        if (reached_[box(n[0], n[1], n[2])]) continue;
+        const Index3 f = side ? n : q;  // the face between them, in the grid's face indexing
+        if (mark[d][g.index(lo[0] + f[0], lo[1] + f[1], lo[2] + f[2])] > 0.5) continue;
+        reached_[box(n[0], n[1], n[2])] = 1;
+        walk_.push_back(n);
+      }
+  }
+  const auto& alpha = state.fields.get("alpha");
+  const double h = g.h();
+  auto& ux = state.fields.get("u_x");
+  auto& uy = state.fields.get("u_y");
+  auto& uz = state.fields.get("u_z");
+  std::vector<double>* u[3] = {&ux, &uy, &uz};
+  for (int k = 1; k < nz - 1; ++k)
+    for (int j = 1; j < ny - 1; ++j)
+      for (int i = 1; i < nx - 1; ++i) {
+        if (reached_[box(i, j, k)]) continue;
+        const int ci = lo[0] + i, cj = lo[1] + j, ck = lo[2] + k;
+        bool closed_one = false;
+        for (int d = 0; d < 3; ++d)
+          for (int side = 0; side < 2; ++side) {
+            const long f = g.index(ci + (d == 0 && side), cj + (d == 1 && side), ck + (d == 2 && side));
+            double& m = state.fields.get(impeller_face_name(d))[static_cast<std::size_t>(f)];
+            if (m > 0.5) continue;
+            m = 1.0;
+            closed_one = true;
+            if (d == 2) {
+              uz[static_cast<std::size_t>(f)] = 0.0;
+              continue;
+            }
+            Vec3 x = g.cell_centre(ci + (d == 0 && side), cj + (d == 1 && side), ck);
+            x[d] -= 0.5 * h;
+            const double rx = x[0] - axis_[0], ry = x[1] - axis_[1];
+            const double us = d == 0 ? -omega_ * ry : omega_ * rx;
+            const long sc = g.stride(d);
+            const double rho = 0.5 * ((rho_g_ + (rho_l_ - rho_g_) * alpha[f - sc]) + (rho_g_ + (rho_l_ - rho_g_) * alpha[f]));
+            double& uf = (*u[d])[static_cast<std::size_t>(f)];
+            const double fc = rho * (us - uf) / dt;
+            torque += (d == 0 ? -ry * fc : rx * fc) * h * h * h;
+            uf = us;
+            ++forced;
+          }
+        pocket_cells_ += closed_one ? 1 : 0;
+      }
+}
+
+CheckpointScalars RotatingImpeller::checkpoint_scalars() const {
+  return {{"impeller_mean_torque", torque_}, {"impeller_has_torque", has_torque_ ? 1.0 : 0.0}};
+}
+
+void RotatingImpeller::restore_scalars(const CheckpointScalars& scalars) {
+  for (const auto& [name, v] : scalars) {
+    if (name == "impeller_mean_torque") torque_ = v;
+    if (name == "impeller_has_torque") has_torque_ = v > 0.5;
+  }
 }
 
 void RotatingImpeller::diagnostics(const State& state, Diagnostics& out) const {
   const double N = std::abs(omega_) / (2.0 * kPi), D = parts_.impeller.diameter;
   out.emplace_back("torque", torque_);
+  out.emplace_back("step_torque", step_torque_);  // this step's, before the mean
   out.emplace_back("power_number", N > 0 ? 2.0 * kPi * N * std::abs(torque_) / (rho_l_ * N * N * N * std::pow(D, 5)) : 0.0);
   out.emplace_back("impeller_angle", angle(state.time));
   out.emplace_back("forced_faces", static_cast<double>(forced_faces_));
+  out.emplace_back("impeller_pocket_cells", static_cast<double>(pocket_cells_));
 }
 
 }  // namespace demvof::geometry

@@ -5,8 +5,9 @@
 // distance interpolated there (no CGAL query in the time loop). Faces within h/2 of the
 // solid (so a 2 mm blade on 4 mm cells still acts on the faces around it) take the
 // solid-body velocity omega x r by direct forcing of the predictor (Fadlun, Verzicco,
-// Orlandi & Mohd-Yusof 2000, J. Comput. Phys. 161, 35); the forcing's moment about the
-// axis is the torque that drives the impeller, and the power number
+// Orlandi & Mohd-Yusof 2000, J. Comput. Phys. 161, 35) and are closed to the projection;
+// the moment about the axis of the forcing and of the pressure on those faces is the
+// torque that drives the impeller, and the power number
 // Np = 2 pi N M / (rho N^3 D^5) follows. The forced faces and omega x r are published
 // each step; the turbulence's wall functions treat the cells beside them as wall cells.
 #include "geometry/tank_builder.hpp"
@@ -23,6 +24,8 @@ class RotatingImpeller : public Module {
   void initialize(State& /*state*/) override {}
   void advance(State& /*state*/, double /*dt*/) override {}
   void diagnostics(const State& state, Diagnostics& out) const override;
+  CheckpointScalars checkpoint_scalars() const override;
+  void restore_scalars(const CheckpointScalars& scalars) override;
 
   /// Distance (m) from a point of the impeller's own frame to its surface (negative
   /// inside), trilinear on the precomputed grid; +band outside it.
@@ -36,6 +39,9 @@ class RotatingImpeller : public Module {
   double angle(double t) const;
 
  private:
+  /// Close the cells that only forced faces join to the fluid (see the definition).
+  void close_pockets(State& state, const Index3& lo, const Index3& top, double dt, double& torque, long& forced);
+
   CaseParameters params_;
   TankParts parts_;
   double omega_ = 0.0;  // rad/s, positive anticlockwise seen from above
@@ -49,8 +55,13 @@ class RotatingImpeller : public Module {
   double frame_h_ = 0.0, band_ = 0.0;
   Index3 frame_n_{0, 0, 0};
   std::vector<double> frame_sdf_;
-  double torque_ = 0.0;
+  double torque_ = 0.0;       // N m, the mean over a tip's crossing of a cell
+  double step_torque_ = 0.0;  // N m, the last step's
+  bool has_torque_ = false;
   long forced_faces_ = 0;
+  long pocket_cells_ = 0;
+  std::vector<unsigned char> reached_;  // the pocket walk's scratch, kept between steps
+  std::vector<Index3> walk_;
 };
 
 }  // namespace demvof::geometry

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <sstream>
 
 #include "common/error.hpp"
@@ -17,14 +16,9 @@ namespace {
 /// The mesh in the STL file named by `key`; a relative path is relative to the case file.
 /// A bad file is reported against the key, with the file's own message.
 Mesh read_case_stl(const CaseParameters& p, const std::string& key) {
-  std::filesystem::path path = p.string(key);
-  const Origin& o = p.origin(key);
-  if (path.is_relative() && !o.file.empty() && std::filesystem::exists(o.file))
-    path = std::filesystem::path(o.file).parent_path() / path;
-  if (!std::filesystem::exists(path))
-    p.fail(key, "no such file: " + path.string() + " (a relative path is relative to the case file)");
+  const std::string path = p.existing_file(key);
   try {
-    return read_stl_mesh(path.string(), p.real("geometry.stl_scale"));
+    return read_stl_mesh(path, p.real("geometry.stl_scale"));
   } catch (const InputError& e) {
     p.fail(key, e.what());
   }

@@ -27,6 +27,8 @@ add_executable(demvof_tests
   test_tank_geometry.cpp
   test_turbulence.cpp
   test_particle_walls.cpp
+  test_landing_step.cpp
+  test_stirred_tank_full.cpp
 )
 target_link_libraries(demvof_tests PRIVATE demvof_core demvof_geometry GTest::gtest_main demvof_warnings)
 target_compile_definitions(demvof_tests PRIVATE

@@ -57,7 +57,8 @@ TEST(CatalystData, TankPublishesItsVesselAndTheImpellerAtItsCurrentAngle) {
   // The flat baffled tank at 10 mm cells: "vessel" (wall and four baffles) is fixed; the
   // "impeller" surface at time t is the one at rest turned by omega t about the axis, so
   // at a quarter turn each vertex (x, y) sits at (-y, x).
-  std::vector<std::string> o{"domain.cells=[20,20,26]", "output.progress_interval=1000"};
+  std::vector<std::string> o{"domain.cells=[20,20,26]", "output.progress_interval=1000", "particles.model=\"none\"",
+                             "coupling.model=\"none\"", "turbulence.model=\"laminar\""};
   const CaseParameters p = load_case_file(case_schema(), std::string(DEMVOF_SOURCE_DIR) + "/cases/stirred-tank/flat-baffled.toml", o);
   auto sim = make_simulation(p, test::scratch_dir("vtk-tank"));
   sim->add_module(std::make_unique<geometry::TankGeometry>(p));

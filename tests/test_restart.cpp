@@ -72,7 +72,8 @@ TEST(Restart, ATurningImpellerWithTurbulenceContinuesBitForBit) {
     const auto go = [&](const std::string& dir, int steps, const std::string& restart) {
       const CaseParameters p = load_case_file(case_schema(), src,
                                               {"domain.cells=[20,20,26]", "time.max_steps=" + std::to_string(steps),
-                                               "output.progress_interval=1000", "turbulence.model=\"" + model + "\""});
+                                               "output.progress_interval=1000", "turbulence.model=\"" + model + "\"",
+                                               "particles.model=\"none\"", "coupling.model=\"none\""});
       auto sim = make_simulation(p, dir);
       sim->add_module(std::make_unique<geometry::TankGeometry>(p));
       sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));

@@ -21,6 +21,8 @@ namespace {
 CaseParameters tank_case(const std::string& name, const std::vector<std::string>& overrides = {}) {
   std::vector<std::string> o = overrides;
   o.push_back("output.progress_interval=1000");
+  // the fluid and the geometry alone: the case's particles and coupling are off
+  o.insert(o.end(), {"particles.model=\"none\"", "coupling.model=\"none\""});
   return load_case_file(case_schema(), std::string(DEMVOF_SOURCE_DIR) + "/cases/stirred-tank/" + name + ".toml", o);
 }
 

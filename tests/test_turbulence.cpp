@@ -105,6 +105,7 @@ TurbulenceModule::LimiterCounts start_up_realisability(const std::vector<std::st
   std::vector<std::string> o = overrides;
   o.push_back("output.progress_interval=1000");
   o.push_back("turbulence.model=\"rsm\"");
+  o.insert(o.end(), {"particles.model=\"none\"", "coupling.model=\"none\""});
   o.push_back("time.end=" + std::to_string(end));
   o.push_back("output.interval=" + std::to_string(end));
   const CaseParameters p = load_case_file(case_schema(), std::string(DEMVOF_SOURCE_DIR) + "/cases/stirred-tank/flat-unbaffled.toml", o);
@@ -393,7 +394,8 @@ TEST(TurbulenceRotation, WallFunctionsSeeNoSlipWhereTheLiquidTurnsWithItsVessel)
 // of the turbulence alone on a frozen velocity.
 double blade_cells_k_ratio(bool liquid_turns_with_the_impeller, double& epsilon_error, long& blade_cells) {
   const CaseParameters p = load_case_file(case_schema(), std::string(DEMVOF_SOURCE_DIR) + "/cases/stirred-tank/flat-unbaffled.toml",
-                                          {"turbulence.model=\"k_epsilon\"", "domain.cells=[20,20,26]", "output.progress_interval=1000"});
+                                          {"turbulence.model=\"k_epsilon\"", "domain.cells=[20,20,26]", "output.progress_interval=1000",
+                                           "particles.model=\"none\"", "coupling.model=\"none\""});
   auto sim = make_simulation(p, test::scratch_dir("blade-walls"));
   sim->add_module(std::make_unique<geometry::TankGeometry>(p));
   sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));

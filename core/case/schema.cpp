@@ -1,6 +1,7 @@
 #include "case/schema.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 #include <stdexcept>
 
@@ -135,6 +136,16 @@ const Origin& CaseParameters::origin(const std::string& key) const {
   static const Origin none{};
   auto it = origins_.find(key);
   return it == origins_.end() ? none : it->second;
+}
+
+std::string CaseParameters::existing_file(const std::string& key) const {
+  std::filesystem::path path = string(key);
+  const Origin& o = origin(key);
+  if (path.is_relative() && !o.file.empty() && std::filesystem::exists(o.file))
+    path = std::filesystem::path(o.file).parent_path() / path;
+  if (!std::filesystem::exists(path))
+    fail(key, "no such file: " + path.string() + " (a relative path is relative to the case file)");
+  return path.string();
 }
 
 void CaseParameters::fail(const std::string& key, const std::string& message) const {

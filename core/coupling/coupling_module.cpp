@@ -50,6 +50,19 @@ void FluidParticleCoupling::register_keys(Schema& s) {
   s.add({.key = "coupling.kernel_radius", .type = ValueType::real,
          .description = "Dual grid: the constant a of eq 16 (cells within a R of the particle centre)",
          .default_value = Value{4.0}, .min = 0.5, .max = 20.0});
+  s.add({.key = "coupling.kernel_shape", .type = ValueType::choice,
+         .description = "Dual grid: `uniform` (equal shares, the paper's eq 16) or `smooth` (shares (1 - d^2/(a R)^2)^2 "
+                        "of the cell centre's distance d, over a ball of at least one cell, so that eps changes continuously "
+                        "as a particle moves; with "
+                        "`uniform` a cell entering or leaving a particle's ball changes eps at once, and divided by a "
+                        "short fluid step (one landing on an output time) that is a divergence source that stirs the "
+                        "fluid beside a moving bed)",
+         .default_value = Value{std::string("uniform")}, .choices = {"uniform", "smooth"}});
+  s.add_check([](const CaseParameters& p) {
+    if (p.string("coupling.kernel_shape") == "smooth" && p.boolean("coupling.self_induced_correction"))
+      p.fail("coupling.kernel_shape",
+             "the self-induced correction is calibrated for the uniform kernel (coupling.kernel_shape = \"uniform\")");
+  });
   s.add({.key = "coupling.divided_points", .type = ValueType::integer,
          .description = "Divided model: sub-volumes on an s x s x s lattice over the sphere", .default_value = Value{5L},
          .min = 2, .max = 16});
@@ -176,9 +189,11 @@ FluidParticleCoupling::FluidParticleCoupling(const CaseParameters& p, DemModule&
                                                 : Vec3(o[0] + 0.5 * L[0], o[1] + 0.5 * L[1], o[2]);
     rsd_z0_ = rsd_axis_[2];
     rsd_height_ = p.real("geometry.level");
+    set_bottom_criterion(p);
   }
   kernel_.model = coupling::parse_porosity_model(p.string("coupling.porosity"));
   kernel_.a = p.real("coupling.kernel_radius");
+  kernel_.smooth = p.string("coupling.kernel_shape") == "smooth";
   kernel_.divided_points = static_cast<int>(p.integer("coupling.divided_points"));
   props_.rho_liquid = p.real("fluid.liquid_density");
   props_.rho_gas = p.real("fluid.gas_density");
@@ -189,7 +204,8 @@ FluidParticleCoupling::FluidParticleCoupling(const CaseParameters& p, DemModule&
 std::string FluidParticleCoupling::description() const {
   std::ostringstream s;
   s << (two_way_ ? "two-way" : "one-way") << ", porosity " << coupling::to_string(kernel_.model);
-  if (kernel_.model == coupling::PorosityModel::dual_grid) s << " (a = " << kernel_.a << ")";
+  if (kernel_.model == coupling::PorosityModel::dual_grid)
+    s << " (a = " << kernel_.a << (kernel_.smooth ? ", smooth shares" : ", equal shares") << ")";
   s << ", eps >= " << min_porosity_ << "; forces: drag " << (drag_on_ ? coupling::to_string(drag_) : "off")
     << " (implicit in the DEM)"
     << (pressure_gradient_ ? ", pressure gradient" : archimedes_ ? ", Archimedes buoyancy" : "");
@@ -222,7 +238,9 @@ void FluidParticleCoupling::setup(State& state) {
       state.fields.add(g, TwoPhaseFlow::particle_force_name(d), static_cast<FieldLocation>(1 + d), false);
       state.fields.add(g, TwoPhaseFlow::particle_drag_name(d), static_cast<FieldLocation>(1 + d), false);
     }
-  solid_ = pressure_ = beta_cells_ = g.make_field(0.0);
+  solid_ = beta_cells_ = g.make_field(0.0);
+  // the pressure the particles feel (checkpointed: after a short step it is a blend)
+  if (pressure_gradient_) state.fields.add(g, particle_pressure_name(), FieldLocation::cell, true);
   for (int d = 0; d < 3; ++d) {
     // the fluid velocity of the last step, for du_f/dt: part of the state (a restart
     // continues with it)
@@ -257,6 +275,7 @@ void FluidParticleCoupling::setup(State& state) {
 void FluidParticleCoupling::prepare(State& state) {
   // after the DEM placed the particles and before the flow records its liquid volume
   update_porosity(state);
+  if (rsd_cylinder_) set_bed_top();
 }
 
 void FluidParticleCoupling::update_porosity(State& state) {
@@ -302,7 +321,7 @@ TimeStepBound FluidParticleCoupling::time_step_bound(const State& state) const {
   return b;
 }
 
-void FluidParticleCoupling::advance(State& state, double /*dt*/) {
+void FluidParticleCoupling::advance(State& state, double dt) {
   // The fluid at t^n, read at every particle; held by the DEM through its sub-steps.
   const Grid& g = state.grid;
   auto& p = dem_.engine().particles();
@@ -312,9 +331,26 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
   const auto& uy = state.fields.get("u_y");
   const auto& uz = state.fields.get("u_z");
   if (pressure_gradient_) {
-    pressure_ = state.fields.get("pressure");
-    g.fill_ghosts(pressure_);  // zero normal gradient at walls, as the projection has it
+    // The particles apply the pressure for the coming step dt, the fluid applied it for
+    // its last one. A divergence that does not shrink with the step (a blade reaching a
+    // face, the face porosity of the last step's particles) leaves a pressure ~ 1/dt
+    // whose impulse dt grad p is finite; held over a longer step it would hand the
+    // particles that impulse many times over. So after a shorter step the particles take
+    // its pressure for the part of dt it lasted and the one they had before for the rest:
+    // they get the impulse the fluid got. With steps that do not grow it is the last
+    // step's pressure.
+    auto& held = state.fields.get(particle_pressure_name());
+    const auto& p_last = state.fields.get("pressure");
+    const double w = have_pressure_ && last_dt_ < dt ? last_dt_ / dt : 1.0;
+    if (w == 1.0)
+      held = p_last;
+    else
+      for (std::size_t c = 0; c < held.size(); ++c) held[c] = w * p_last[c] + (1.0 - w) * held[c];
+    g.fill_ghosts(held);  // zero normal gradient at walls, as the projection has it
+    have_pressure_ = true;
   }
+  last_dt_ = dt;
+  const auto& pressure = pressure_gradient_ ? state.fields.get(particle_pressure_name()) : solid_;
   const double rate_dt = state.time - previous_time_;
   const bool have_rate = virtual_mass_ && std::isfinite(previous_time_) && rate_dt > 0.0;
   const std::vector<double>* previous[3] = {nullptr, nullptr, nullptr};  // looked up once, not per particle
@@ -349,7 +385,7 @@ void FluidParticleCoupling::advance(State& state, double /*dt*/) {
       beta = coupling::drag_coefficient(drag_, in);
     }
     Vec3 fp = Vec3::Zero();
-    if (pressure_gradient_) fp = -vp * coupling::interpolate_gradient(g, pressure_, x);
+    if (pressure_gradient_) fp = -vp * coupling::interpolate_gradient(g, pressure, x);
     if (archimedes_) fp = -props_.rho(a) * vp * gravity_;
     // div(tau - rho <u'u'>) = rho_f times the fluid's stress acceleration
     if (stress_force_) fp += props_.rho(a) * vp * coupling::interpolate_velocity(g, *stress[0], *stress[1], *stress[2], x);
@@ -415,14 +451,20 @@ void FluidParticleCoupling::fill_cell_velocity(State& state) {
   }
 }
 
+const char* FluidParticleCoupling::particle_pressure_name() { return "coupling_particle_pressure"; }
+
 CheckpointScalars FluidParticleCoupling::checkpoint_scalars() const {
-  if (!virtual_mass_) return {};
-  return {{"coupling_previous_time", std::isfinite(previous_time_) ? previous_time_ : -1e300}};
+  CheckpointScalars out;
+  if (virtual_mass_) out.push_back({"coupling_previous_time", std::isfinite(previous_time_) ? previous_time_ : -1e300});
+  if (pressure_gradient_) out.push_back({"coupling_last_dt", have_pressure_ ? last_dt_ : -1.0});
+  return out;
 }
 
 void FluidParticleCoupling::restore_scalars(const CheckpointScalars& scalars) {
-  for (const auto& [name, v] : scalars)
+  for (const auto& [name, v] : scalars) {
     if (name == "coupling_previous_time") previous_time_ = v > -1e299 ? v : std::numeric_limits<double>::quiet_NaN();
+    if (name == "coupling_last_dt") have_pressure_ = v > 0.0, last_dt_ = v;
+  }
 }
 
 void FluidParticleCoupling::feedback(State& state, double dt) {
@@ -545,6 +587,54 @@ void FluidParticleCoupling::diagnostics(const State& state, Diagnostics& out) co
   out.emplace_back("min_porosity", emin);
   out.emplace_back("porosity_clipped_cells", static_cast<double>(clipped_cells_));
   out.emplace_back("rsd", rsd(state));
+  if (rsd_cylinder_) out.emplace_back("bottom_particle_fraction", bottom_fraction());
+}
+
+void FluidParticleCoupling::set_bottom_criterion(const CaseParameters& p) {
+  head_height_ = p.string("geometry.vessel") == "elliptical" ? p.real("geometry.head_height") : 0.0;
+  // resting: slower than 5 % of the blade tip speed (a particle that slides or rolls with
+  // the flow is not at rest); without an impeller, 1 cm/s
+  const double tip = p.string("geometry.impeller") != "none"
+                         ? std::abs(p.real("geometry.speed")) * 0.5 * p.real("geometry.impeller_diameter")
+                         : 0.0;
+  rest_speed_ = tip > 0.0 ? 0.05 * tip : 0.01;
+}
+
+void FluidParticleCoupling::set_bed_top() {
+  // The particles' bulk volume at the solid fraction of a loose poured bed (0.5): the
+  // level of a bed that held all of them, found by bisection on the vessel's volume below
+  // a height (an elliptical head's cap is pi R^2 (z^2/E - z^3/(3 E^2)) up to its rim),
+  // and two diameters for the heap a pour leaves (the poured beds' tops: 14.0 mm in the
+  // flat vessel against a level of 14.7 mm, 28.3 mm in the head against 25.2 mm).
+  const auto& p = dem_.engine().particles();
+  double bulk = 0.0, d = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    bulk += 4.0 / 3.0 * kPi * p.radius[i] * p.radius[i] * p.radius[i] / 0.5;
+    d = std::max(d, 2.0 * p.radius[i]);
+  }
+  const double R = rsd_radius_, E = head_height_;
+  auto below = [&](double z) {
+    if (E <= 0.0) return kPi * R * R * z;
+    if (z <= E) return kPi * R * R * (z * z / E - z * z * z / (3.0 * E * E));
+    return kPi * R * R * (2.0 * E / 3.0 + (z - E));
+  };
+  double lo = 0.0, hi = 1.0;
+  for (int it = 0; it < 200; ++it) (below(0.5 * (lo + hi)) < bulk ? lo : hi) = 0.5 * (lo + hi);
+  bed_top_ = rsd_z0_ + hi + 2.0 * d;
+}
+
+double FluidParticleCoupling::bottom_fraction() const {
+  // the share of the particles at rest in the bottom bed: centre below the level a bed of
+  // the whole charge would have, and slower than rest_speed_
+  const auto& p = dem_.engine().particles();
+  if (p.size() == 0) return 0.0;
+  long resting = 0;
+  const double v2 = rest_speed_ * rest_speed_;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double s2 = p.v[3 * i] * p.v[3 * i] + p.v[3 * i + 1] * p.v[3 * i + 1] + p.v[3 * i + 2] * p.v[3 * i + 2];
+    resting += p.x[3 * i + 2] < bed_top_ && s2 < v2 ? 1 : 0;
+  }
+  return static_cast<double>(resting) / static_cast<double>(p.size());
 }
 
 double FluidParticleCoupling::rsd(const State& state) const {

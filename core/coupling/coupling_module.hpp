@@ -49,6 +49,8 @@ class FluidParticleCoupling : public Module {
   void advance(State& state, double dt) override;
   CheckpointScalars checkpoint_scalars() const override;
   void restore_scalars(const CheckpointScalars& scalars) override;
+  /// Registry name of the cell pressure the particles feel (-V_p grad p).
+  static const char* particle_pressure_name();
   void diagnostics(const State& state, Diagnostics& out) const override;
   bool accepts_change(const std::string& key) const override;
   void apply_change(const std::string& key, double value) override;
@@ -95,7 +97,9 @@ class FluidParticleCoupling : public Module {
   Vec3 gravity_;
   FluidProperties props_;  // the phases' properties, mixed in alpha at a particle
   coupling::KernelWeights weights_;
-  std::vector<double> solid_, pressure_, reaction_, beta_cells_;
+  std::vector<double> solid_, reaction_, beta_cells_;
+  double last_dt_ = 0.0;        // the last fluid step (the one the pressure was made for)
+  bool have_pressure_ = false;  // the particles' pressure holds a step's
   std::array<std::vector<double>, 3> force_cells_;
   long clipped_cells_ = 0;
   coupling::SelfInducedKernel self_induced_kernel_;
@@ -107,6 +111,13 @@ class FluidParticleCoupling : public Module {
   double rsd_radius_ = 0.0, rsd_z0_ = 0.0, rsd_height_ = 0.0;
   /// Relative standard deviation of the particle counts over the 27 regions.
   double rsd(const State& state) const;
+  /// Share of the particles at rest in the bed on the vessel's bottom (see the definition).
+  double bottom_fraction() const;
+  void set_bottom_criterion(const CaseParameters& p);
+  void set_bed_top();
+  double head_height_ = 0.0;  // m, the elliptical head's depth (0: flat)
+  double bed_top_ = 0.0;     // m: a particle with its centre below this is in the bottom bed ...
+  double rest_speed_ = 0.0;  // m/s: ... and rests there when slower than this
   bool warned_clip_ = false;
 };
 

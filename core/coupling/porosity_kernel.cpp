@@ -142,8 +142,15 @@ int visit_central(const Domain& D, const CellPoint& p, Emit& emit) {
 // dependent sqrt per row made build_weights 33 ms instead of 21 ms for 50k particles at
 // a R = 2 h). A kernel wider than a periodic axis reaches some cells twice; each entry
 // counts, so the weights still sum to 1.
+//
+// Smooth shape: weight (1 - d^2 / rc^2)^2 instead of 1, so that a cell's share goes to
+// zero as its centre leaves the ball. The uniform weights jump when the set of cells
+// changes (a particle of 2 mm on 4 mm cells moves a quarter of its volume at once), and
+// that jump divided by the fluid step is a divergence source that does not shrink with
+// the step: a step of a thousandth of the usual one drove the fluid beside a moving bed
+// to ten times the impeller tip speed.
 template <class Emit>
-int visit_dual_grid(const Domain& D, const CellPoint& p, double rc, Emit& emit) {
+int visit_dual_grid(const Domain& D, const CellPoint& p, double rc, bool smooth, Emit& emit) {
   long lo[3], hi[3];
   for (int d = 0; d < 3; ++d) {
     lo[d] = ceil_index(p.t[d] - rc - 0.5);
@@ -168,7 +175,13 @@ int visit_dual_grid(const Domain& D, const CellPoint& p, double rc, Emit& emit) 
         if (dx * dx > rem) continue;
         const long c = row + wrap(i, D.n[0]);
         if (!D.receives(c)) continue;
-        emit(c, 1.0);
+        double w = 1.0;
+        if (smooth) {
+          const double q = 1.0 - (r2 - rem + dx * dx) / r2;
+          if (!(q > 0.0)) continue;  // on the ball's edge: no share
+          w = q * q;
+        }
+        emit(c, w);
         ++emitted;
       }
     }
@@ -264,7 +277,12 @@ void visit_particle(const Domain& D, const KernelOptions& o, const LatticeRows& 
   switch (o.model) {
     case PorosityModel::central: emitted = visit_central(D, p, emit); break;
     case PorosityModel::divided: emitted = visit_divided(D, p, rc, rows, o.divided_points, emit); break;
-    case PorosityModel::dual_grid: emitted = visit_dual_grid(D, p, o.a * rc, emit); break;
+    case PorosityModel::dual_grid:
+      // smooth: a ball of at least one cell, so that every position has cell centres
+      // well inside it (a position with none would put the whole sphere into the nearest
+      // cell at once)
+      emitted = visit_dual_grid(D, p, o.smooth ? std::max(o.a * rc, 1.0) : o.a * rc, o.smooth, emit);
+      break;
   }
   if (emitted == 0) emit(nearest_receiving_cell(D, p), 1.0);
 }

@@ -9,7 +9,9 @@
 //              to the cell that contains its lattice point;
 //   dual_grid  spread evenly over every cell whose centre lies within a R of the
 //              particle centre (the "porous sphere" of Jing et al. 2016, a = 4), so a
-//              particle crossing a face changes each cell by a small step only.
+//              particle crossing a face changes each cell by a small step only;
+//              optionally smooth, with weights (1 - d^2/(a R)^2)^2 of the distance d of
+//              the cell centre, so that eps is continuous in the particle positions.
 //
 // Shares that would land outside a wall boundary or in a masked solid cell are dropped
 // and the rest renormalised, so the weights of a particle always sum to 1 and the
@@ -33,6 +35,7 @@ std::string to_string(PorosityModel m);
 struct KernelOptions {
   PorosityModel model = PorosityModel::dual_grid;
   double a = 4.0;          ///< dual grid: cells whose centres lie within a * R of the particle centre (paper eq 16, a = 4 after Jing et al.)
+  bool smooth = false;     ///< dual grid: weights (1 - d^2/(a R)^2)^2 of the distance d of the cell centre instead of equal ones (continuous in the particle's position)
   int divided_points = 5;  ///< divided: sub-volumes on an s x s x s lattice over the sphere's bounding cube, those inside the sphere kept, equal shares
   const std::vector<char>* fluid_cells = nullptr;  ///< optional padded-layout mask: 0 = solid cell (tank wall), never receives a share
 };

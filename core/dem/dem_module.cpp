@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "dem/bed_file.hpp"
 #include "dem/insertion.hpp"
 
 namespace demvof {
@@ -182,9 +183,13 @@ void DemModule::register_keys(Schema& s) {
 
   s.add_section("insertion", "Where the particles start.");
   s.add({.key = "insertion.mode", .type = ValueType::choice,
-         .description = "`lattice` (regular block), `random` (non-overlapping fill of a box) or `rain` (spheres "
-                        "appear on a horizontal plane at `rain_rate` until `count` are in)",
-         .default_value = Value{std::string("lattice")}, .choices = {"lattice", "random", "rain"}});
+         .description = "`lattice` (regular block), `random` (non-overlapping fill of a box), `rain` (spheres "
+                        "appear on a horizontal plane at `rain_rate` until `count` are in) or `file` (at rest at the "
+                        "positions of `insertion.file`, e.g. a bed another run poured)",
+         .default_value = Value{std::string("lattice")}, .choices = {"lattice", "random", "rain", "file"}});
+  s.add({.key = "insertion.file", .type = ValueType::string,
+         .description = "`file` mode: a particles output of a run (its particles/particles_N.h5, dataset /position); "
+                        "a relative path is relative to the case file"});
   s.add({.key = "insertion.rain_rate", .type = ValueType::real,
          .description = "Spheres per second entering through the rain plane", .default_value = Value{1000.0},
          .min = 0.0, .min_exclusive = true});
@@ -257,6 +262,8 @@ void DemModule::register_keys(Schema& s) {
           p.fail("insertion.lattice_count", std::string("the lattice does not fit in the domain along ") + "xyz"[a]);
       }
     }
+    if (p.string("insertion.mode") == "file" && !p.has("insertion.file"))
+      p.fail("insertion.mode", "file needs insertion.file, the particles file to start from");
     if (p.string("insertion.mode") == "rain" && !p.has("insertion.count"))
       p.fail("insertion.mode", "rain needs insertion.count, the number of spheres to rain in");
     if (p.boolean("walls.cylinder")) {
@@ -446,6 +453,8 @@ void DemModule::initialize(State& state) {
     x = dem::lattice_positions(spec);
   } else if (p.string("insertion.mode") == "rain") {
     // nothing yet: the spheres enter in advance()
+  } else if (p.string("insertion.mode") == "file") {
+    x = dem::read_bed_positions(p, "insertion.file");
   } else {
     dem::RandomFillSpec spec;
     spec.radius = 0.5 * d;

@@ -533,17 +533,26 @@ void TwoPhaseFlow::project(State& state, double dt) {
   const double ih = 1.0 / g.h();
   const bool porous = porous_;
   const bool moving_walls = state.fields.has(solid_velocity_name(0));
-  // beta = eps_f / rho_f on every face, boundary faces included (the solver uses them
-  // on Dirichlet sides only)
+  // A turning impeller's faces carry the blade's velocity, set by its forcing this step:
+  // they are closed to the projection, as the vessel's walls are. Corrected by the
+  // projection and forced back the next step, the blade would leak dt grad p through
+  // itself and take it back as a momentum exchange of the same size whatever the step,
+  // so that a step a thousandth of the last one drove the fluid beside the blades a
+  // thousand times harder.
+  const bool blades = state.fields.has(impeller_face_name(0));
   {
     ScopedTimer t(parts_, "pressure");
     for (int c = 0; c < 3; ++c) {
       const long sc = g.stride(c);
       double* b = beta_[c].data();
       const double* open = state.fields.get(open_fraction_name(c)).data();
+      const double* blade = blades ? state.fields.get(impeller_face_name(c)).data() : nullptr;
+      // beta = eps_f / rho_f on every open face, boundary faces included (the solver uses
+      // them on Dirichlet sides only)
       for_faces(g, c, 0, g.n(c) + 1, [&](long f) {
         const double rho_f = 0.5 * (props_.rho(a[f - sc]) + props_.rho(a[f]));
-        b[f] = open[f] > 0.5 ? (porous ? 0.5 * (eo[f - sc] + eo[f]) : 1.0) / rho_f : 0.0;
+        const bool closed = open[f] <= 0.5 || (blade && blade[f] > 0.5);
+        b[f] = closed ? 0.0 : (porous ? 0.5 * (eo[f - sc] + eo[f]) : 1.0) / rho_f;
       });
       if (drag_damped_) {  // the implicit drag damps the pressure correction as well
         const double* damp = drag_damping_[c].data();
@@ -585,7 +594,9 @@ void TwoPhaseFlow::project(State& state, double dt) {
     const double* open = state.fields.get(open_fraction_name(c)).data();
     const double* us = moving_walls ? state.fields.get(solid_velocity_name(c)).data() : nullptr;
     const double* damp = drag_damped_ ? drag_damping_[c].data() : nullptr;
+    const double* blade = blades ? state.fields.get(impeller_face_name(c)).data() : nullptr;
     for_faces(g, c, lo, hi, [&](long f) {
+      if (blade && blade[f] > 0.5) return;  // the blade's velocity stays
       const double rho_f = 0.5 * (props_.rho(a[f - sc]) + props_.rho(a[f]));
       const double scale = damp ? damp[f] : 1.0;
       u[f] = open[f] > 0.5 ? u[f] - dt * scale * (pp[f] - pp[f - sc]) * ih / rho_f : (us ? us[f] : 0.0);

@@ -150,6 +150,11 @@ double Simulation::advance_one_step() {
   if (t_event > state_.time && state_.time + dt >= t_event - time_tolerance(t_event)) {
     dt = t_event - state_.time;
     hits_event = true;
+  } else if (!control_.dt_fixed && t_event > state_.time && state_.time + 2.0 * dt > t_event) {
+    // one full step would leave a sliver before the event: two equal steps instead, so
+    // that no step is shorter than half the bound (a fixed step stays as it is asked)
+    dt = 0.5 * (t_event - state_.time);
+    reason = "next event in two steps";
   }
   if (!(dt > 0.0) || !std::isfinite(dt)) {
     std::ostringstream m;
