@@ -153,7 +153,7 @@ nlohmann::json fluid_run(const std::string& name, const std::string& text, int s
     if (auto* f = dynamic_cast<const TwoPhaseFlow*>(m.get())) fluid = f;
   if (end <= 0.0)
     for (int i = 0; i < 10; ++i) s.advance_one_step();  // warm-up: the column starts to move
-  const ModuleTimers before = fluid->part_timers();
+  const ModuleTimers before = *fluid->part_timers();
   const double t_start = s.state().time;
   long taken = 0, iterations = 0;
   const auto t0 = Clock::now();
@@ -173,7 +173,7 @@ nlohmann::json fluid_run(const std::string& name, const std::string& text, int s
   j["sim_s_per_wall_h"] = (s.state().time - t_start) / wall * 3600.0;
   j["pressure_iterations_per_step"] = static_cast<double>(iterations) / static_cast<double>(taken);
   nlohmann::json share = nlohmann::json::object();
-  for (const auto& [part, e] : fluid->part_timers().entries()) {
+  for (const auto& [part, e] : fluid->part_timers()->entries()) {
     const auto it = before.entries().find(part);
     share[part] = (e.seconds - (it == before.entries().end() ? 0.0 : it->second.seconds)) / wall;
   }

@@ -26,9 +26,14 @@ extern "C" void on_signal(int) { request_interrupt(); }
 void report_modules(const Simulation& sim) {
   const double wall = sim.wall_seconds();
   std::fprintf(stderr, "wall time %.3f s over %ld steps; per module:\n", wall, sim.steps_this_run());
-  for (const auto& [name, e] : sim.timers().entries())
+  for (const auto& [name, e] : sim.timers().entries()) {
     std::fprintf(stderr, "  %-12s %9.3f s  %5.1f %%  (%ld calls)\n", name.c_str(), e.seconds,
                  wall > 0 ? 100.0 * e.seconds / wall : 0.0, e.calls);
+    for (const auto& m : sim.modules())
+      if (const ModuleTimers* parts = m->part_timers(); parts && m->name() == name)
+        for (const auto& [part, pe] : parts->entries())
+          std::fprintf(stderr, "    %-22s %9.3f s  %5.1f %%\n", part.c_str(), pe.seconds, wall > 0 ? 100.0 * pe.seconds / wall : 0.0);
+  }
   const double cells = static_cast<double>(sim.state().grid.cell_count());
   const double steps = static_cast<double>(sim.steps_this_run());
   const double particles = sim.state().particles ? static_cast<double>(sim.state().particles().count) : 0.0;

@@ -110,8 +110,8 @@ class TwoPhaseFlow : public Module {
   /// volume) the drag beta (v_p - u) is applied implicitly in u.
   static const char* particle_drag_name(int d);
 
-  /// Wall seconds spent in each part of the step (for `demvof bench fluid`).
-  const ModuleTimers& part_timers() const { return parts_; }
+  /// Wall seconds spent in each part of the step (`demvof bench fluid`, the summary).
+  const ModuleTimers* part_timers() const override { return &parts_; }
   int last_pressure_iterations() const { return last_iterations_; }
 
   /// Time-step limits (s) for the current state: advective CFL, gravity, capillary

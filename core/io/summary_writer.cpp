@@ -32,6 +32,9 @@ void write_summary(const std::string& path, const Simulation& sim, const RunResu
   const double wall = sim.wall_seconds();
   json wt = json::object();
   for (const auto& [name, e] : sim.timers().entries()) wt[name] = {{"seconds", e.seconds}, {"calls", e.calls}};
+  for (const auto& m : sim.modules())  // the parts of a module's step, where it times them
+    if (const ModuleTimers* parts = m->part_timers(); parts && wt.contains(m->name()))
+      for (const auto& [part, e] : parts->entries()) wt[m->name()]["parts"][part] = {{"seconds", e.seconds}, {"calls", e.calls}};
   j["wall_time"] = {{"total_s", wall}, {"modules", wt}};
   if (!sim.max_substeps().empty()) j["max_substeps"] = sim.max_substeps();
   const long steps = sim.steps_this_run();

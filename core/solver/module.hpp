@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/timer.hpp"
 #include "solver/state.hpp"
 
 namespace demvof {
@@ -55,6 +56,9 @@ class Module {
   virtual CheckpointArrays checkpoint_arrays() const { return {}; }
   /// Called after restore_scalars with every array the module wrote.
   virtual void restore_arrays(const CheckpointArrays& /*arrays*/) {}
+  /// Wall seconds of the parts of this module's step, where it times them (the summary
+  /// and the end-of-run report list them under the module); null where it does not.
+  virtual const ModuleTimers* part_timers() const { return nullptr; }
 };
 
 }  // namespace demvof
