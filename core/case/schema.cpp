@@ -138,13 +138,14 @@ const Origin& CaseParameters::origin(const std::string& key) const {
   return it == origins_.end() ? none : it->second;
 }
 
-std::string CaseParameters::existing_file(const std::string& key) const {
+std::string CaseParameters::existing_file(const std::string& key, const std::string& hint) const {
   std::filesystem::path path = string(key);
   const Origin& o = origin(key);
   if (path.is_relative() && !o.file.empty() && std::filesystem::exists(o.file))
     path = std::filesystem::path(o.file).parent_path() / path;
   if (!std::filesystem::exists(path))
-    fail(key, "no such file: " + path.string() + " (a relative path is relative to the case file)");
+    fail(key, "no such file: " + path.string() + " (a relative path is relative to the case file" +
+                  (hint.empty() ? "" : "; " + hint) + ")");
   return path.string();
 }
 

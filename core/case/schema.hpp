@@ -93,8 +93,9 @@ class CaseParameters {
   /// An InputError at the place where `key` was set (or the file, for defaults).
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
   /// The file named by the string key `key`, a relative path taken relative to the case
-  /// file; fails at the key when no such file exists.
-  std::string existing_file(const std::string& key) const;
+  /// file; fails at the key when no such file exists, with `hint` (where such a file
+  /// comes from) in the message.
+  std::string existing_file(const std::string& key, const std::string& hint = "") const;
 
   void set(const std::string& key, Value v, Origin o);
   const std::map<std::string, Value>& values() const { return values_; }

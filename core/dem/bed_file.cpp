@@ -9,7 +9,9 @@
 namespace demvof::dem {
 
 std::vector<Vec3> read_bed_positions(const CaseParameters& p, const std::string& key) {
-  const std::string path = p.existing_file(key);
+  const std::string path = p.existing_file(key,
+                                            "a stirred-tank bed is poured by scripts/validation/stirred_tank.py "
+                                            "--pour CASE, and any run's particles/particles_N.h5 serves");
   std::vector<double> xyz;
   try {
     xyz = h5::File::open_read(path).read("/position");

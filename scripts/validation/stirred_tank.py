@@ -250,6 +250,18 @@ def collect(name, args):
         "cells": s.get("grid", {}).get("cell_count"),
         "steps": sum(p.get("steps") or 0 for p in parts),
     }
+    # over every row of the run, not the stored ones: the bounds item 8 of the issue asks for
+    def extreme(key, f=max, absolute=False):
+        v = [abs(float(r[key])) if absolute else float(r[key]) for r in clean if key in r and r[key] != ""]
+        return f(v) if v else None
+    out["extremes"] = {
+        "max_velocity": extreme("max_velocity"), "max_overlap": extreme("max_overlap"),
+        "porosity_clipped_cells": extreme("porosity_clipped_cells"),
+        "liquid_volume_drift_abs": extreme("liquid_volume_drift", absolute=True),
+        "min_porosity": extreme("min_porosity", f=min), "smallest_dt": extreme("dt", f=lambda v: min(x for x in v if x > 0)),
+        "particle_count_min": extreme("particle_count", f=min), "power_number_max": extreme("power_number"),
+        "rows": len(clean),
+    }
     json.dump(out, open(os.path.join(DATA, name, "summary.json"), "w"), indent=1, sort_keys=True)
     print("collected %s: %d rows to t = %s s, %.0f s of wall time in %d parts" %
           (name, len(decimate(clean)), out["end_time"], out["wall_time_s"], len(parts)))
@@ -304,6 +316,45 @@ def charts(data):
     return made
 
 
+# The paper's start-up snapshots: Fig 9 (flat, unbaffled) and Fig 12 (elliptical, baffled);
+# the other two tanks at the times of the one with the same baffling.
+SNAPSHOTS = {"flat-unbaffled": [0.3, 1.2, 2.1, 3.0, 3.9, 4.8], "elliptical-unbaffled": [0.3, 1.2, 2.1, 3.0, 3.9, 4.8],
+             "flat-baffled": [0.2, 0.4, 0.6, 0.8], "elliptical-baffled": [0.2, 0.4, 0.6, 0.8]}
+
+
+def snapshots(name, args):
+    """A grid of the run's free-surface images nearest to the paper's snapshot times, or
+    None when the run has no images (run with --images)."""
+    rd = run_dir(name, args)
+    images = os.path.join(rd, "images")
+    if not os.path.isdir(images):
+        return None
+    from PIL import Image
+    step_time = {}
+    for r in csv.DictReader(open(os.path.join(rd, "timeseries.csv"))):
+        step_time[int(float(r["step"]))] = float(r["time"])
+    frames = []
+    for f in sorted(os.listdir(images)):
+        if f.startswith("free_surface_") and f.endswith(".png"):
+            step = int(f[len("free_surface_"):-4])
+            if step in step_time:
+                frames.append((step_time[step], os.path.join(images, f)))
+    wanted = [t for t in SNAPSHOTS[name] if frames and t <= frames[-1][0] + 0.05]
+    if not wanted:
+        return None
+    picks = [min(frames, key=lambda fr: abs(fr[0] - t)) for t in wanted]
+    tiles = [Image.open(p).convert("RGB") for _, p in picks]
+    w, h = tiles[0].size[0] // 2, tiles[0].size[1] // 2
+    cols = 2 if len(tiles) <= 4 else 3
+    rows_n = (len(tiles) + cols - 1) // cols
+    sheet = Image.new("RGB", (cols * w, rows_n * h), "white")
+    for k, im in enumerate(tiles):
+        sheet.paste(im.resize((w, h)), ((k % cols) * w, (k // cols) * h))
+    fname = "stirred_tank_%s_startup.png" % name
+    sheet.save(os.path.join(FIGURES, fname), optimize=True)
+    return fname, [t for t, _ in picks]
+
+
 def write_docs(args):
     data = {}
     for n in NAMES:
@@ -316,24 +367,38 @@ def write_docs(args):
         write_section(DOC, BEGIN, END, "\n".join(lines))
         return
     lines += ["| tank | simulated to (s) | wall time (h, 2 cores) | sim. s per wall h | RSD (last 5 s) | "
-              "vortex depth (mm) | Np | bottom fraction | largest overlap / d | largest speed (m/s) | clipped cells |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
+              "vortex depth (mm) | Np | bottom fraction | largest overlap / d | largest speed (m/s) | clipped cells | "
+              "largest volume drift |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for n, (rows, s) in data.items():
         w = window(rows)
         f = lambda k, scale=1.0, fmt="%.3g": "%s +- %s" % tuple(fmt % (scale * x) for x in mean_spread(w, k))
         wall_h = s["wall_time_s"] / 3600.0
-        lines.append("| %s | %.2f | %.2f | %.2f | %s | %s | %s | %s | %.3f | %.2f | %d |" % (
+        x = s.get("extremes", {})
+        lines.append("| %s | %.2f | %.2f | %.2f | %s | %s | %s | %s | %.3f | %.2f | %d | %.1e |" % (
             n, s["end_time"], wall_h, s["end_time"] / wall_h if wall_h > 0 else float("nan"), f("rsd"),
             f("vortex_depth", 1000.0), f("power_number"), f("bottom_particle_fraction"),
-            max(r.get("max_overlap", 0.0) for r in rows), max(r.get("max_velocity", 0.0) for r in rows),
-            int(max(r.get("porosity_clipped_cells", 0.0) for r in rows))))
+            x.get("max_overlap", float("nan")), x.get("max_velocity", float("nan")),
+            int(x.get("porosity_clipped_cells") or 0), x.get("liquid_volume_drift_abs", float("nan"))))
     lines.append("")
     lines.append("Means and standard deviations over the last 5 s stored (or the whole run if it is "
-                 "shorter); the largest overlap, speed and clipped-cell count over the whole run.")
+                 "shorter); the largest overlap, fluid speed, clipped-cell count and liquid volume drift over "
+                 "every step of the run (the blade tip speed is 1.99 m/s). The paper's tanks ran 20 s; a run "
+                 "shorter than that is a run in progress.")
     lines.append("")
     for fname in charts(data):
         lines.append("![%s](figures/%s)" % (fname[:-4].replace("_", " "), fname))
         lines.append("")
+    for n in data:
+        made = snapshots(n, args)
+        if made:
+            fname, times = made
+            lines.append("Start-up of the %s tank, the in-situ free_surface pipeline (spheres coloured by their "
+                         "initial height band) at t = %s s (the paper's Fig %s):" %
+                         (n, ", ".join("%.2f" % t for t in times), "12" if "baffled" in n and "un" not in n else "9"))
+            lines.append("")
+            lines.append("![%s start-up](figures/%s)" % (n, fname))
+            lines.append("")
     write_section(DOC, BEGIN, END, "\n".join(lines))
 
 
