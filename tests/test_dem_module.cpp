@@ -214,3 +214,31 @@ TEST(DemModule, RainInsertsAtTheRateAndRestartsMidRainBitForBit) {
   EXPECT_EQ(h5::File::open_read(a + "/checkpoint.h5").read("/modules/dem/engine"),
             h5::File::open_read(b + "/checkpoint.h5").read("/modules/dem/engine"));
 }
+
+TEST(DemModule, StartsAtRestAtThePositionsOfAParticlesFile) {
+  // insertion.mode = "file": the /position of a particles output (here written by hand)
+  const std::string dir = test::scratch_dir("bed");
+  const std::vector<double> x{0.005, 0.005, 0.001, 0.015, 0.005, 0.001, 0.010, 0.012, 0.003};
+  h5::File::create(dir + "/bed.h5").write("/position", {3, 3}, x.data());
+  const std::vector<std::string> file{"insertion.mode=\"file\"", "insertion.file=\"" + dir + "/bed.h5\""};
+  auto sim = make_simulation(test::parse(dem_case(), file), dir);
+  sim->start();
+  const ParticleView v = sim->state().particles();
+  ASSERT_EQ(v.count, 3u);
+  for (std::size_t c = 0; c < x.size(); ++c) EXPECT_EQ(v.position[c], x[c]);
+  for (double u : v.vectors.at("velocity")) EXPECT_EQ(u, 0.0);
+
+  // a missing file, a file without /position and a position outside the domain are input
+  // errors at the key
+  const std::string missing = error_of(dem_case(), {"insertion.mode=\"file\"", "insertion.file=\"" + dir + "/none.h5\""});
+  EXPECT_NE(missing.find("key 'insertion.file': no such file"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("--pour"), std::string::npos) << missing;
+  h5::File::create(dir + "/other.h5").write("/radius", std::vector<double>{0.001});
+  const std::string other = error_of(dem_case(), {"insertion.mode=\"file\"", "insertion.file=\"" + dir + "/other.h5\""});
+  EXPECT_NE(other.find("is not a particles file"), std::string::npos) << other;
+  const std::vector<double> far{0.005, 0.005, 0.5};
+  h5::File::create(dir + "/far.h5").write("/position", {1, 3}, far.data());
+  const std::string outside = error_of(dem_case(), {"insertion.mode=\"file\"", "insertion.file=\"" + dir + "/far.h5\""});
+  EXPECT_NE(outside.find("lies outside the domain"), std::string::npos) << outside;
+  EXPECT_NE(error_of(dem_case(), {"insertion.mode=\"file\""}).find("file needs insertion.file"), std::string::npos);
+}

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <sstream>
 
 #include "common/error.hpp"
 #include "geometry/rotating_impeller.hpp"
@@ -114,4 +115,54 @@ TEST(Restart, RefusesAFileThatIsNotACheckpoint) {
   EXPECT_THROW(sim->start(dir + "/junk.h5"), InputError);
   auto sim2 = make_simulation(test::parse(test::sphere_case(8, 0.5)), dir);
   EXPECT_THROW(sim2->start(dir + "/missing.h5"), InputError);
+}
+
+TEST(Restart, ACoupledTankWithItsTurningImpellerContinuesBitForBit) {
+  // the demo tank (two-way coupling, the impeller closed to the projection, its torque a
+  // running mean, the particles' held pressure) with 500 spheres: 2N steps against N +
+  // restart + N, the fields and the time series' last row the same to the bit
+  const std::string src = std::string(DEMVOF_SOURCE_DIR) + "/cases/demo.toml";
+  const auto go = [&](const std::string& dir, int steps, const std::string& restart) {
+    const CaseParameters p = load_case_file(case_schema(), src,
+                                            {"insertion.count=500", "time.max_steps=" + std::to_string(steps),
+                                             "output.progress_interval=1000"});
+    auto sim = make_simulation(p, dir);
+    sim->add_module(std::make_unique<geometry::TankGeometry>(p));
+    sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));
+    sim->start(restart);
+    const RunResult r = sim->run();
+    ASSERT_EQ(r.status, RunStatus::completed) << r.message;
+  };
+  const std::string a = test::scratch_dir("restart-coupled-a"), b = test::scratch_dir("restart-coupled-b");
+  go(a, 24, "");
+  go(b, 12, "");
+  go(b, 12, b + "/checkpoint.h5");
+  for (const char* name : {"/fields/u_x", "/fields/alpha", "/fields/pressure", "/fields/porosity", "/fields/coupling_particle_pressure"}) {
+    const auto fa = field(a + "/checkpoint.h5", name), fb = field(b + "/checkpoint.h5", name);
+    ASSERT_EQ(fa.size(), fb.size()) << name;
+    EXPECT_EQ(0, std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(double))) << name << " differs after restart";
+  }
+  // the time series' last row, column by column (torque, power number, ...), but for the
+  // wall time the voxelisation took
+  const auto cells = [](const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream s(line);
+    for (std::string c; std::getline(s, c, ',');) out.push_back(c);
+    return out;
+  };
+  const auto rows = [&](const std::string& csv) {
+    std::stringstream in(test::read_file(csv));
+    std::string header, line, last;
+    std::getline(in, header);
+    while (std::getline(in, line))
+      if (!line.empty()) last = line;
+    return std::make_pair(cells(header), cells(last));
+  };
+  const auto [names, ra] = rows(a + "/timeseries.csv");
+  const auto rb = rows(b + "/timeseries.csv").second;
+  ASSERT_EQ(ra.size(), rb.size());
+  for (std::size_t c = 0; c < ra.size(); ++c)
+    if (names[c] != "voxelise_seconds") {
+      EXPECT_EQ(ra[c], rb[c]) << names[c] << " differs after restart";
+    }
 }
