@@ -156,11 +156,14 @@ def load_parts(rd):
 
 
 def checkpoint_time(rd):
-    """The simulated time of the run's checkpoint (from its summary), or None."""
-    s = os.path.join(rd, "summary.json")
-    if not os.path.exists(os.path.join(rd, "checkpoint.h5")) or not os.path.exists(s):
+    """The simulated time of the run's checkpoint, or None. Read from the checkpoint
+    itself: a part that was killed (the machine taken away) leaves no summary, and its
+    last checkpoint lies past the summary of the part before."""
+    path = os.path.join(rd, "checkpoint.h5")
+    if not os.path.exists(path):
         return None
-    return json.load(open(s)).get("run", {}).get("final_time")
+    with import_h5py().File(path, "r") as f:
+        return float(f.attrs["time"])
 
 
 def run_case(name, args):
