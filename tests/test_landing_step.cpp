@@ -12,9 +12,8 @@
 #include <map>
 #include <sstream>
 
-#include "geometry/rotating_impeller.hpp"
-#include "geometry/tank_geometry_module.hpp"
 #include "support.hpp"
+#include "tank_support.hpp"
 
 using namespace demvof;
 
@@ -45,15 +44,9 @@ double largest(const Rows& rows, const std::string& column, double from) {
   return m;
 }
 
-void run_tank(const std::string& dir, std::vector<std::string> overrides, const std::string& restart = "") {
-  const std::string src = std::string(DEMVOF_SOURCE_DIR) + "/cases/demo.toml";
-  overrides.push_back("output.progress_interval=1000");
-  const CaseParameters p = load_case_file(case_schema(), src, overrides);
-  auto sim = make_simulation(p, dir);
-  sim->add_module(std::make_unique<geometry::TankGeometry>(p));
-  sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));
-  sim->start(restart);
-  const RunResult r = sim->run();
+void run_tank(const std::string& dir, const std::vector<std::string>& overrides, const std::string& restart = "") {
+  RunResult r;
+  test::run_tank_case("cases/demo.toml", overrides, dir, r, restart);
   ASSERT_EQ(r.status, RunStatus::completed) << r.message;
 }
 

@@ -6,10 +6,9 @@
 #include <sstream>
 
 #include "common/error.hpp"
-#include "geometry/rotating_impeller.hpp"
-#include "geometry/tank_geometry_module.hpp"
 #include "io/hdf5_file.hpp"
 #include "support.hpp"
+#include "tank_support.hpp"
 
 using namespace demvof;
 
@@ -71,15 +70,11 @@ TEST(Restart, ATurningImpellerWithTurbulenceContinuesBitForBit) {
   const std::string src = std::string(DEMVOF_SOURCE_DIR) + "/cases/stirred-tank/flat-unbaffled.toml";
   for (const std::string model : {"rsm", "k_epsilon"}) {
     const auto go = [&](const std::string& dir, int steps, const std::string& restart) {
-      const CaseParameters p = load_case_file(case_schema(), src,
-                                              {"domain.cells=[20,20,26]", "time.max_steps=" + std::to_string(steps),
-                                               "output.progress_interval=1000", "turbulence.model=\"" + model + "\"",
-                                               "particles.model=\"none\"", "coupling.model=\"none\""});
-      auto sim = make_simulation(p, dir);
-      sim->add_module(std::make_unique<geometry::TankGeometry>(p));
-      sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));
-      sim->start(restart);
-      const RunResult r = sim->run();
+      RunResult r;
+      test::run_tank_case(src,
+                          {"domain.cells=[20,20,26]", "time.max_steps=" + std::to_string(steps),
+                           "turbulence.model=\"" + model + "\"", "particles.model=\"none\"", "coupling.model=\"none\""},
+                          dir, r, restart);
       ASSERT_EQ(r.status, RunStatus::completed) << r.message;
     };
     const std::string a = test::scratch_dir("restart-tank-a-" + model), b = test::scratch_dir("restart-tank-b-" + model);
@@ -123,14 +118,8 @@ TEST(Restart, ACoupledTankWithItsTurningImpellerContinuesBitForBit) {
   // restart + N, the fields and the time series' last row the same to the bit
   const std::string src = std::string(DEMVOF_SOURCE_DIR) + "/cases/demo.toml";
   const auto go = [&](const std::string& dir, int steps, const std::string& restart) {
-    const CaseParameters p = load_case_file(case_schema(), src,
-                                            {"insertion.count=500", "time.max_steps=" + std::to_string(steps),
-                                             "output.progress_interval=1000"});
-    auto sim = make_simulation(p, dir);
-    sim->add_module(std::make_unique<geometry::TankGeometry>(p));
-    sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));
-    sim->start(restart);
-    const RunResult r = sim->run();
+    RunResult r;
+    test::run_tank_case(src, {"insertion.count=500", "time.max_steps=" + std::to_string(steps)}, dir, r, restart);
     ASSERT_EQ(r.status, RunStatus::completed) << r.message;
   };
   const std::string a = test::scratch_dir("restart-coupled-a"), b = test::scratch_dir("restart-coupled-b");

@@ -8,9 +8,8 @@
 #include <cmath>
 #include <fstream>
 
-#include "geometry/rotating_impeller.hpp"
-#include "geometry/tank_geometry_module.hpp"
 #include "support.hpp"
+#include "tank_support.hpp"
 
 using namespace demvof;
 
@@ -30,13 +29,10 @@ std::string header_of(const std::string& csv) {
 TEST_P(FullTank, AFewStepsKeepEverySphereInsideAndTheLiquidVolume) {
   const std::string name = GetParam();
   const std::string src = std::string(DEMVOF_SOURCE_DIR) + "/cases/stirred-tank/" + name + ".toml";
-  const CaseParameters p = load_case_file(case_schema(), src, {"time.max_steps=3", "time.dt_max=2e-4", "output.progress_interval=1000"});
+  const CaseParameters p = load_case_file(case_schema(), src);
   const std::string dir = test::scratch_dir(name);
-  auto sim = make_simulation(p, dir);
-  sim->add_module(std::make_unique<geometry::TankGeometry>(p));
-  sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));
-  sim->start();
-  const RunResult r = sim->run();
+  RunResult r;
+  const auto sim = test::run_tank_case(src, {"time.max_steps=3", "time.dt_max=2e-4"}, dir, r);
   ASSERT_NE(r.status, RunStatus::numerical_failure) << r.message;
 
   const Diagnostics d = test::diagnostics_of(*sim);
