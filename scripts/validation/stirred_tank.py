@@ -96,16 +96,8 @@ def run(cmd, log):
 # --- the bed -----------------------------------------------------------------------------
 
 def import_h5py():
-    """h5py from Debian's python3-h5py; a Python of its own on PATH (pyenv, a venv) may
-    lack it, so the script then runs again under the system's interpreter."""
-    try:
-        import h5py  # noqa: F401
-        return h5py
-    except ImportError:
-        system = "/usr/bin/python3"
-        if os.path.realpath(sys.executable) != os.path.realpath(system) and os.path.exists(system):
-            os.execv(system, [system] + sys.argv)
-        raise
+    import h5py
+    return h5py
 
 
 def pour(name, args):
@@ -405,7 +397,21 @@ def write_docs(args):
     write_section(DOC, BEGIN, END, "\n".join(lines))
 
 
+def use_system_python_if_needed():
+    """The driver needs Debian's python3-h5py, -numpy, -matplotlib and -pil (scripts/
+    packages.txt); a Python of its own first on PATH (pyenv, a venv) may lack them, and
+    the script then runs again under the system's interpreter."""
+    try:
+        import h5py, matplotlib, numpy, PIL  # noqa: F401,E401
+    except ImportError:
+        system = "/usr/bin/python3"
+        if os.path.realpath(sys.executable) != os.path.realpath(system) and os.path.exists(system):
+            os.execv(system, [system] + sys.argv)
+        raise
+
+
 def main():
+    use_system_python_if_needed()
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     g = ap.add_mutually_exclusive_group(required=True)
     g.add_argument("--pour", metavar="CASE")
