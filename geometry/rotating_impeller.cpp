@@ -206,8 +206,8 @@ void RotatingImpeller::close_pockets(State& state, const Index3& lo, const Index
   for (int d = 0; d < 3; ++d) hi[static_cast<std::size_t>(d)] = std::min(top[static_cast<std::size_t>(d)], g.n(d));
   const int nx = hi[0] - lo[0], ny = hi[1] - lo[1], nz = hi[2] - lo[2];
   if (nx <= 2 || ny <= 2 || nz <= 2) return;
-  const double* mark[3] = {state.fields.get(impeller_face_name(0)).data(), state.fields.get(impeller_face_name(1)).data(),
-                           state.fields.get(impeller_face_name(2)).data()};
+  double* mark[3] = {state.fields.get(impeller_face_name(0)).data(), state.fields.get(impeller_face_name(1)).data(),
+                     state.fields.get(impeller_face_name(2)).data()};
   auto box = [&](int i, int j, int k) { return static_cast<std::size_t>(i + nx * (j + static_cast<long>(ny) * k)); };
   reached_.assign(static_cast<std::size_t>(nx) * ny * nz, 0);
   walk_.clear();
@@ -248,7 +248,7 @@ void RotatingImpeller::close_pockets(State& state, const Index3& lo, const Index
         for (int d = 0; d < 3; ++d)
           for (int side = 0; side < 2; ++side) {
             const long f = g.index(ci + (d == 0 && side), cj + (d == 1 && side), ck + (d == 2 && side));
-            double& m = state.fields.get(impeller_face_name(d))[static_cast<std::size_t>(f)];
+            double& m = mark[d][f];
             if (m > 0.5) continue;
             m = 1.0;
             closed_one = true;

@@ -214,6 +214,42 @@ TEST(PorosityKernel, DualGridAtCellCentreGivesSevenCells) {
   for (double x : w.weight) EXPECT_NEAR(x, 1.0 / 7.0, 1e-16);
 }
 
+TEST(PorosityKernel, SmoothDualGridConservesVolumeAndIsContinuousInThePosition) {
+  // 2 mm spheres on 4 mm cells (the paper's tanks), a = 4: moved in steps of 1 um along a
+  // path that crosses cell faces and kernel edges, the smooth shares keep sum 1 and move
+  // eps by O(step); the equal shares jump by a sizeable share of a sphere at once
+  const Grid g({10, 10, 10}, 0.004, Vec3::Zero(), {W, W, W}, 2);
+  const double R = 0.001, step = 1e-6;
+  auto solid_of = [&](bool smooth, const Vec3& x) {
+    KernelOptions o = options(PorosityModel::dual_grid);
+    o.smooth = smooth;
+    KernelWeights w;
+    build_weights(g, o, x.data(), &R, 1, w);
+    double sum = 0.0;
+    for (double q : w.weight) sum += q;
+    EXPECT_NEAR(sum, 1.0, 1e-14);
+    std::vector<double> solid(g.padded_size(), 0.0);
+    deposit_volume(g, w, &R, 1, solid);
+    return solid;
+  };
+  double worst_smooth = 0.0, worst_equal = 0.0;
+  Vec3 x(0.0181, 0.0172, 0.0163);
+  std::vector<double> s0 = solid_of(true, x), e0 = solid_of(false, x);
+  for (int k = 0; k < 4000; ++k) {
+    x += Vec3(step, 0.7 * step, 0.4 * step);
+    const std::vector<double> s1 = solid_of(true, x), e1 = solid_of(false, x);
+    for (std::size_t c = 0; c < s1.size(); ++c) {
+      worst_smooth = std::max(worst_smooth, std::abs(s1[c] - s0[c]));
+      worst_equal = std::max(worst_equal, std::abs(e1[c] - e0[c]));
+    }
+    s0 = s1, e0 = e1;
+  }
+  // a sphere is 4.19e-9 m^3 = 0.065 of a cell: the kernel's slope times 1.3 um of path
+  // moves a cell's solid fraction by some 1e-5; a cell entering the equal ball, by 1e-3
+  EXPECT_LT(worst_smooth, 1e-4);
+  EXPECT_GT(worst_equal, 1e-3);
+}
+
 TEST(PorosityKernel, DualGridSmallParticleFallsBackToOwnCell) {
   const Grid g({8, 8, 8}, 1.0, Vec3::Zero(), {W, W, W}, 2);
   Particles ps;
