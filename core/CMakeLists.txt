@@ -29,8 +29,9 @@ add_library(demvof_core STATIC
   fluid/prescribed_porosity.cpp
   fluid/fluid_diagnostics.cpp
   fluid/two_phase_flow.cpp
-  coupling/drag_models.cpp
+  coupling/drag_law_registry.cpp
   coupling/porosity_kernel.cpp
+  coupling/porosity_kernel_registry.cpp
   coupling/interpolation.cpp
   coupling/coupling_module.cpp
   coupling/self_induced_velocity.cpp
@@ -62,6 +63,10 @@ add_library(demvof_core STATIC
   dem/insertion.cpp
   dem/dem_module.cpp
 )
+# one file per model in these folders, each registered by a line of a .def list beside it
+# (coupling/drag_laws.def, coupling/porosity_kernels.def)
+file(GLOB DEMVOF_MODEL_SOURCES CONFIGURE_DEPENDS coupling/drag/*.cpp coupling/porosity/*.cpp)
+target_sources(demvof_core PRIVATE ${DEMVOF_MODEL_SOURCES})
 target_include_directories(demvof_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 add_dependencies(demvof_core demvof_git_commit)
 target_include_directories(demvof_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})

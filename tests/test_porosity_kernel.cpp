@@ -13,6 +13,9 @@
 #include <numbers>
 #include <numeric>
 #include <random>
+#include <span>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "coupling/interpolation.hpp"
@@ -26,7 +29,11 @@ namespace {
 
 constexpr BoundaryKind W = BoundaryKind::wall;
 constexpr BoundaryKind P = BoundaryKind::periodic;
-constexpr PorosityModel kModels[] = {PorosityModel::central, PorosityModel::divided, PorosityModel::dual_grid};
+/// A registered kernel by name.
+const PorosityKernel* kernel(std::string_view name) { return &find_porosity_kernel(name); }
+/// Every registered kernel.
+const std::span<const PorosityKernel* const> kModels = porosity_kernels();
+std::string to_string(const PorosityKernel* m) { return std::string(m->name); }
 
 double sphere_volume(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
@@ -138,7 +145,7 @@ std::vector<char> test_mask(const Grid& g) {
   return mask;
 }
 
-KernelOptions options(PorosityModel m, const std::vector<char>* mask = nullptr) {
+KernelOptions options(const PorosityKernel* m, const std::vector<char>* mask = nullptr) {
   KernelOptions o;
   o.model = m;
   o.fluid_cells = mask;
@@ -148,9 +155,9 @@ KernelOptions options(PorosityModel m, const std::vector<char>* mask = nullptr) 
 }  // namespace
 
 TEST(PorosityKernel, ParsesModelNames) {
-  for (PorosityModel m : kModels) EXPECT_EQ(parse_porosity_model(to_string(m)), m);
+  for (const PorosityKernel* m : kModels) EXPECT_EQ(&find_porosity_kernel(to_string(m)), m);
   try {
-    parse_porosity_model("pcm");
+    find_porosity_kernel("pcm");
     FAIL() << "no exception";
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
@@ -165,7 +172,7 @@ TEST(PorosityKernel, ConservesVolumeForEveryModel) {
   const std::vector<char> mask = test_mask(g);
   double expected = 0.0;
   for (double r : ps.r) expected += sphere_volume(r);
-  for (PorosityModel m : kModels)
+  for (const PorosityKernel* m : kModels)
     for (const std::vector<char>* msk : {static_cast<const std::vector<char>*>(nullptr), &mask}) {
       SCOPED_TRACE(to_string(m) + (msk ? " masked" : ""));
       KernelWeights w;
@@ -181,7 +188,7 @@ TEST(PorosityKernel, ConservesVolumeForEveryModel) {
 TEST(PorosityKernel, PorosityStaysInUnitIntervalForDilutePacking) {
   const Grid g({20, 20, 20}, 1.0, Vec3::Zero(), {P, W, W}, 2);
   const Particles ps = dilute_packing(g, 0.4, 0.03, 11);
-  for (PorosityModel m : kModels) {
+  for (const PorosityKernel* m : kModels) {
     KernelWeights w;
     const auto solid = solid_field(g, options(m), ps, w);
     double lo = 1.0, hi = 0.0;
@@ -203,7 +210,7 @@ TEST(PorosityKernel, DualGridAtCellCentreGivesSevenCells) {
   Particles ps;
   ps.add(g.cell_centre(4, 3, 5), 1.01 * g.h() / 4.0);  // a R = 1.01 h: the six face neighbours
   KernelWeights w;
-  build_weights(g, options(PorosityModel::dual_grid), ps.x.data(), ps.r.data(), 1, w);
+  build_weights(g, options(kernel("dual_grid")), ps.x.data(), ps.r.data(), 1, w);
   ASSERT_EQ(w.start[1], 7u);
   std::vector<long> expected = {g.index(4, 3, 5), g.index(3, 3, 5), g.index(5, 3, 5), g.index(4, 2, 5),
                                 g.index(4, 4, 5), g.index(4, 3, 4), g.index(4, 3, 6)};
@@ -221,7 +228,7 @@ TEST(PorosityKernel, SmoothDualGridConservesVolumeAndIsContinuousInThePosition) 
   const Grid g({10, 10, 10}, 0.004, Vec3::Zero(), {W, W, W}, 2);
   const double R = 0.001, step = 1e-6;
   auto solid_of = [&](bool smooth, const Vec3& x) {
-    KernelOptions o = options(PorosityModel::dual_grid);
+    KernelOptions o = options(kernel("dual_grid"));
     o.smooth = smooth;
     KernelWeights w;
     build_weights(g, o, x.data(), &R, 1, w);
@@ -250,19 +257,86 @@ TEST(PorosityKernel, SmoothDualGridConservesVolumeAndIsContinuousInThePosition) 
   EXPECT_GT(worst_equal, 1e-3);
 }
 
+TEST(PorosityKernel, GaussianIsContinuousInThePosition) {
+  // the same path as the smooth dual grid above: the shifted Gaussian has no jump where a
+  // cell centre crosses its support, so eps moves by O(step) only
+  const Grid g({10, 10, 10}, 0.004, Vec3::Zero(), {W, W, W}, 2);
+  const double R = 0.001, step = 1e-6;
+  auto solid_of = [&](const Vec3& x) {
+    KernelWeights w;
+    build_weights(g, options(kernel("gaussian")), x.data(), &R, 1, w);
+    std::vector<double> solid(g.padded_size(), 0.0);
+    deposit_volume(g, w, &R, 1, solid);
+    return solid;
+  };
+  double worst = 0.0;
+  Vec3 x(0.0181, 0.0172, 0.0163);
+  std::vector<double> s0 = solid_of(x);
+  for (int k = 0; k < 4000; ++k) {
+    x += Vec3(step, 0.7 * step, 0.4 * step);
+    const std::vector<double> s1 = solid_of(x);
+    for (std::size_t c = 0; c < s1.size(); ++c) worst = std::max(worst, std::abs(s1[c] - s0[c]));
+    s0 = s1;
+  }
+  std::printf("[ gaussian ] largest change of a cell's solid fraction per 1.3 um: %.3e\n", worst);
+  EXPECT_LT(worst, 1e-4);
+}
+
+// The solid fraction the Gaussian kernel deposits against the continuous filter it samples,
+// phi(x) = V_p (exp(-r^2 / (2 sigma^2)) - exp(-9/2)) / I for r < 3 sigma, with
+// I = (2 pi sigma^2)^(3/2) (erf(3/sqrt 2) - 3 sqrt(2/pi) exp(-9/2)) - exp(-9/2) 4/3 pi (3 sigma)^3
+// its integral. The discrete shares are the filter at the cell centres renormalised by
+// their sum, a midpoint rule for I: second order in h / sigma, so the error falls about
+// fourfold when the cells are halved.
+TEST(PorosityKernel, GaussianSamplesTheContinuousFilterToSecondOrder) {
+  const double R = 1.0, a = 4.0, sigma = a * R / 3.0;
+  const double edge = std::exp(-4.5);
+  const double integral = std::pow(2.0 * std::numbers::pi * sigma * sigma, 1.5) *
+                              (std::erf(3.0 / std::sqrt(2.0)) - 3.0 * std::sqrt(2.0 / std::numbers::pi) * edge) -
+                          edge * 4.0 / 3.0 * std::numbers::pi * std::pow(3.0 * sigma, 3);
+  double previous = 0.0;
+  for (double h : {sigma / 2.0, sigma / 4.0, sigma / 8.0}) {
+    const int n = static_cast<int>(std::ceil(8.0 * sigma / h));
+    const Grid g({n, n, n}, h, Vec3::Zero(), {P, P, P}, 2);
+    const Vec3 x = Vec3::Constant(0.5 * n * h) + h * Vec3(0.31, -0.17, 0.08);
+    KernelOptions o = options(kernel("gaussian"));
+    o.a = a;
+    KernelWeights w;
+    build_weights(g, o, x.data(), &R, 1, w);
+    std::vector<double> solid = g.make_field(0.0);
+    deposit_volume(g, w, &R, 1, solid);
+    const double peak = sphere_volume(R) * (1.0 - edge) / integral;
+    double worst = 0.0;
+    for (int k = 0; k < n; ++k)
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const double r2 = (g.cell_centre(i, j, k) - x).squaredNorm();
+          const double filter = r2 < 9.0 * sigma * sigma ? std::exp(-r2 / (2.0 * sigma * sigma)) - edge : 0.0;
+          const double expected = sphere_volume(R) * filter / integral;
+          worst = std::max(worst, std::abs(solid[static_cast<std::size_t>(g.index(i, j, k))] - expected) / peak);
+        }
+    std::printf("[ gaussian ] sigma / h = %.0f: largest error %.3e of the peak\n", sigma / h, worst);
+    if (previous > 0.0) {
+      EXPECT_GT(previous / worst, 3.0) << "sigma / h " << sigma / h;
+    }
+    previous = worst;
+  }
+  EXPECT_LT(previous, 1e-5);
+}
+
 TEST(PorosityKernel, DualGridSmallParticleFallsBackToOwnCell) {
   const Grid g({8, 8, 8}, 1.0, Vec3::Zero(), {W, W, W}, 2);
   Particles ps;
   ps.add(Vec3(4.3, 4.6, 4.45), 0.2 / 4.0);  // nearest centre 0.23 h away, a R = 0.2 h
   KernelWeights w;
-  build_weights(g, options(PorosityModel::dual_grid), ps.x.data(), ps.r.data(), 1, w);
+  build_weights(g, options(kernel("dual_grid")), ps.x.data(), ps.r.data(), 1, w);
   ASSERT_EQ(w.start[1], 1u);
   EXPECT_EQ(w.cell[0], g.index(4, 4, 4));
   EXPECT_EQ(w.weight[0], 1.0);
   // Its own cell masked: the nearest fluid cell takes it (centre (3.5, 4.5, 4.5) is 0.81 h away).
   std::vector<char> mask(g.padded_size(), 1);
   mask[g.index(4, 4, 4)] = 0;
-  build_weights(g, options(PorosityModel::dual_grid, &mask), ps.x.data(), ps.r.data(), 1, w);
+  build_weights(g, options(kernel("dual_grid"), &mask), ps.x.data(), ps.r.data(), 1, w);
   ASSERT_EQ(w.start[1], 1u);
   EXPECT_EQ(w.cell[0], g.index(3, 4, 4));
 }
@@ -274,7 +348,7 @@ TEST(PorosityKernel, DualGridWrapsAcrossPeriodicAxis) {
   ps.add(Vec3(5.2, 5.3, 5.1), 0.5);  // the same offset in the middle
   ps.add(Vec3(10.2, 5.3, 5.1), 0.5);  // one period on: the same cells as the first
   KernelWeights w;
-  build_weights(g, options(PorosityModel::dual_grid), ps.x.data(), ps.r.data(), 3, w);
+  build_weights(g, options(kernel("dual_grid")), ps.x.data(), ps.r.data(), 3, w);
   EXPECT_EQ(w.start[1] - w.start[0], w.start[2] - w.start[1]) << "the kernel lost cells at the boundary";
   EXPECT_EQ(w.start[1] - w.start[0], w.start[3] - w.start[2]);
   double high_side = 0.0;
@@ -290,7 +364,7 @@ TEST(PorosityKernel, DualGridDropsCellsBeyondWallAndRenormalises) {
   ps.add(Vec3(5.2, 0.5, 5.1), 0.5);  // touching the low y wall
   ps.add(Vec3(5.2, 5.5, 5.1), 0.5);
   KernelWeights w;
-  build_weights(g, options(PorosityModel::dual_grid), ps.x.data(), ps.r.data(), 2, w);
+  build_weights(g, options(kernel("dual_grid")), ps.x.data(), ps.r.data(), 2, w);
   const std::size_t near = w.start[1], free = w.start[2] - w.start[1];
   EXPECT_LT(near, free);
   EXPECT_GT(near, free / 2);
@@ -304,13 +378,13 @@ TEST(PorosityKernel, MatchesBruteForce) {
   const Grid g({11, 9, 10}, 0.5, Vec3(-1.0, 0.5, 0.0), {P, W, P}, 2);
   Particles ps = random_particles(g, 150, 21);
   for (double& r : ps.r) r *= 0.4;  // a R <= 2.4 h
-  for (PorosityModel m : {PorosityModel::dual_grid, PorosityModel::divided}) {
+  for (const PorosityKernel* m : {kernel("dual_grid"), kernel("divided")}) {
     KernelWeights w;
     build_weights(g, options(m), ps.x.data(), ps.r.data(), ps.size(), w);
     for (std::size_t p = 0; p < ps.size(); ++p) {
       const Vec3 x(ps.x[3 * p], ps.x[3 * p + 1], ps.x[3 * p + 2]);
       std::map<long, double> expected;
-      if (m == PorosityModel::dual_grid) {
+      if (m == kernel("dual_grid")) {
         const double reach = 4.0 * ps.r[p];
         for (int k = 0; k < g.nz(); ++k)
           for (int j = 0; j < g.ny(); ++j)
@@ -356,7 +430,7 @@ TEST(PorosityKernel, DualGridIsSmootherThanCentral) {
   double jump[2] = {0.0, 0.0};
   std::size_t fewest = 1000000;
   for (int model = 0; model < 2; ++model) {
-    const KernelOptions o = options(model == 0 ? PorosityModel::central : PorosityModel::dual_grid);
+    const KernelOptions o = options(model == 0 ? kernel("central") : kernel("dual_grid"));
     KernelWeights w;
     std::vector<double> previous;
     for (int s = 0; s <= 1000; ++s) {
@@ -384,7 +458,7 @@ TEST(PorosityKernel, DividedLargeParticleFillsDeepCells) {
   // spheres of radius R -+ r0, r0 = sqrt(3) delta / 2, which bounds that ratio.
   const Grid g({16, 16, 16}, 1.0, Vec3::Zero(), {W, W, W}, 2);
   const double R = 3.0;
-  KernelOptions o = options(PorosityModel::divided);
+  KernelOptions o = options(kernel("divided"));
   o.divided_points = 30;
   const double delta = 2 * R / o.divided_points, r0 = std::sqrt(3.0) * delta / 2;
   const double lo = std::pow(R / (R + r0), 3), hi = std::pow(R / (R - r0), 3);
@@ -418,7 +492,7 @@ TEST(PorosityKernel, DividedSmallParticleStaysInItsCell) {
   ps.add(Vec3(2.5, 3.4, 1.6), 0.3);
   ps.add(Vec3(3.0 + 1e-9, 3.5, 3.5), 0.3);  // just right of a face: 3 of 5 lattice columns to the right
   KernelWeights w;
-  build_weights(g, options(PorosityModel::divided), ps.x.data(), ps.r.data(), 2, w);
+  build_weights(g, options(kernel("divided")), ps.x.data(), ps.r.data(), 2, w);
   ASSERT_EQ(w.start[1], 1u);
   EXPECT_EQ(w.cell[0], g.index(2, 3, 1));
   EXPECT_EQ(w.weight[0], 1.0);
@@ -444,7 +518,7 @@ TEST(PorosityKernel, CentralClampsOntoWallCells) {
   Particles ps;
   ps.add(Vec3(-0.25, -0.1, 6.05), 0.3);  // beyond the y and z walls, across the x period
   KernelWeights w;
-  build_weights(g, options(PorosityModel::central), ps.x.data(), ps.r.data(), 1, w);
+  build_weights(g, options(kernel("central")), ps.x.data(), ps.r.data(), 1, w);
   ASSERT_EQ(w.start[1], 1u);
   EXPECT_EQ(w.cell[0], g.index(5, 0, 5));
 }
@@ -457,7 +531,7 @@ TEST(PorosityKernel, DepositVectorConservesForce) {
   std::normal_distribution<double> nd(0.0, 1e-3);
   std::vector<double> f(3 * ps.size());
   for (double& v : f) v = nd(rng);
-  for (PorosityModel m : kModels) {
+  for (const PorosityKernel* m : kModels) {
     KernelWeights w;
     build_weights(g, options(m, &mask), ps.x.data(), ps.r.data(), ps.size(), w);
     std::array<std::vector<double>, 3> out{g.make_field(), g.make_field(), g.make_field()};
@@ -477,11 +551,11 @@ TEST(PorosityKernel, RebuildReusesStorage) {
   const Grid g = test_grid();
   const Particles ps = random_particles(g, 300, 9);
   KernelWeights w;
-  build_weights(g, options(PorosityModel::dual_grid), ps.x.data(), ps.r.data(), ps.size(), w);
+  build_weights(g, options(kernel("dual_grid")), ps.x.data(), ps.r.data(), ps.size(), w);
   const long* cells = w.cell.data();
   const double* weights = w.weight.data();
   const std::vector<long> first = w.cell;
-  build_weights(g, options(PorosityModel::dual_grid), ps.x.data(), ps.r.data(), ps.size(), w);
+  build_weights(g, options(kernel("dual_grid")), ps.x.data(), ps.r.data(), ps.size(), w);
   EXPECT_EQ(w.cell.data(), cells);
   EXPECT_EQ(w.weight.data(), weights);
   EXPECT_EQ(w.cell, first);
@@ -492,17 +566,17 @@ TEST(PorosityKernel, RejectsBadInput) {
   Particles ps;
   ps.add(Vec3(0.15, -0.15, 0.35), 0.005);
   KernelWeights w;
-  KernelOptions o = options(PorosityModel::dual_grid);
+  KernelOptions o = options(kernel("dual_grid"));
   o.a = 0.0;
   EXPECT_THROW(build_weights(g, o, ps.x.data(), ps.r.data(), 1, w), std::invalid_argument);
-  o = options(PorosityModel::divided);
+  o = options(kernel("divided"));
   o.divided_points = 0;
   EXPECT_THROW(build_weights(g, o, ps.x.data(), ps.r.data(), 1, w), std::invalid_argument);
   const std::vector<char> short_mask(10, 1);
-  EXPECT_THROW(build_weights(g, options(PorosityModel::central, &short_mask), ps.x.data(), ps.r.data(), 1, w),
+  EXPECT_THROW(build_weights(g, options(kernel("central"), &short_mask), ps.x.data(), ps.r.data(), 1, w),
                std::invalid_argument);
   ps.x[1] = std::nan("");
-  EXPECT_THROW(build_weights(g, options(PorosityModel::central), ps.x.data(), ps.r.data(), 1, w), std::runtime_error);
+  EXPECT_THROW(build_weights(g, options(kernel("central")), ps.x.data(), ps.r.data(), 1, w), std::runtime_error);
 }
 
 // Timing at the production size: 50k particles of d = h, a = 4 (run with
@@ -535,7 +609,7 @@ TEST(PorosityKernel, StabilityMapOfAPackedBedAgainstCellSizeOverDiameter) {
     const Grid g({n, n, n}, h, Vec3::Zero(), {P, P, P}, 2);
     double stats[2][2];
     int m = 0;
-    for (PorosityModel model : {PorosityModel::central, PorosityModel::dual_grid}) {
+    for (const PorosityKernel* model : {kernel("central"), kernel("dual_grid")}) {
       KernelWeights w;
       build_weights(g, options(model), x.data(), r.data(), r.size(), w);
       std::vector<double> solid = g.make_field(0.0);
@@ -586,7 +660,7 @@ TEST(PorosityKernel, DISABLED_Timing50k) {
     Particles ps;
     for (const Vec3& c : centres) ps.add(c, 0.5);
     std::vector<double> f(3 * ps.size(), 1.0);
-    for (PorosityModel m : kModels) {
+    for (const PorosityKernel* m : kModels) {
       KernelWeights w;
       auto solid = g.make_field();
       std::array<std::vector<double>, 3> out{g.make_field(), g.make_field(), g.make_field()};

@@ -35,20 +35,27 @@ FaceFields published_faces(State& state, const char* (*name)(int)) {
 }
 }  // namespace
 
-void FluidParticleCoupling::register_keys(Schema& s) {
+namespace {
+// The coupling's keys, group by group (the user guide lists them in this order): the
+// coupling model and its porosity kernel,
+void register_kernel_keys(Schema& s) {
   s.add_section("coupling", "DEM-VOF coupling: particle volume as fluid porosity, fluid forces on the particles and "
                             "their reaction on the fluid (docs/theory.md, Coupling).");
   s.add({.key = "coupling.model", .type = ValueType::choice,
          .description = "`none`, `two_way` (the drag returns to the fluid, eq 14) or `one_way` (the particles feel "
                         "the fluid and displace it through eps, but do not push it)",
          .default_value = Value{std::string("none")}, .choices = {"none", "two_way", "one_way"}});
+  std::vector<std::string> kernel_choices;
+  std::string kernel_list;
+  for (const coupling::PorosityKernel* k : coupling::porosity_kernels()) {
+    kernel_choices.emplace_back(k->name);
+    kernel_list += (kernel_list.empty() ? "`" : "; `") + std::string(k->name) + "`: " + std::string(k->summary);
+  }
   s.add({.key = "coupling.porosity", .type = ValueType::choice,
-         .description = "Porosity kernel: `central` (a particle's volume to its own cell), `divided` (sub-volumes to "
-                        "the cells they lie in) or `dual_grid` (spread evenly over the cells whose centres lie within "
-                        "`kernel_radius` x R, eqs 16-17); the same kernel spreads the reaction force",
-         .default_value = Value{std::string("dual_grid")}, .choices = {"central", "divided", "dual_grid"}});
+         .description = "Porosity kernel (eqs 16-17; the same kernel spreads the reaction force): " + kernel_list,
+         .default_value = Value{std::string("dual_grid")}, .choices = kernel_choices});
   s.add({.key = "coupling.kernel_radius", .type = ValueType::real,
-         .description = "Dual grid: the constant a of eq 16 (cells within a R of the particle centre)",
+         .description = "Dual grid and gaussian: the constant a of eq 16 (cells within a R of the particle centre)",
          .default_value = Value{4.0}, .min = 0.5, .max = 20.0});
   s.add({.key = "coupling.kernel_shape", .type = ValueType::choice,
          .description = "Dual grid: `uniform` (equal shares, the paper's eq 16) or `smooth` (shares (1 - d^2/(a R)^2)^2 "
@@ -62,15 +69,31 @@ void FluidParticleCoupling::register_keys(Schema& s) {
     if (p.string("coupling.kernel_shape") == "smooth" && p.boolean("coupling.self_induced_correction"))
       p.fail("coupling.kernel_shape",
              "the self-induced correction is calibrated for the uniform kernel (coupling.kernel_shape = \"uniform\")");
+    if (p.boolean("coupling.self_induced_correction") &&
+        coupling::find_porosity_kernel(p.string("coupling.porosity")).spread_squared == nullptr)
+      p.fail("coupling.porosity", "the self-induced correction is not calibrated for the " +
+                                      p.string("coupling.porosity") + " kernel");
   });
   s.add({.key = "coupling.divided_points", .type = ValueType::integer,
          .description = "Divided model: sub-volumes on an s x s x s lattice over the sphere", .default_value = Value{5L},
          .min = 2, .max = 16});
+}
+
+// the drag law,
+void register_drag_keys(Schema& s) {
+  std::vector<std::string> drag_choices{"none"};
+  std::string drag_list = "`none`";
+  for (const coupling::DragLaw* law : coupling::drag_laws()) {
+    drag_choices.emplace_back(law->name);
+    drag_list += ", `" + std::string(law->name) + "` (" + std::string(law->reference) + ")";
+  }
   s.add({.key = "coupling.drag", .type = ValueType::choice,
-         .description = "Drag model (docs/theory.md): `none`, `stokes`, `schiller_naumann`, `di_felice`, `gidaspow` "
-                        "or `beetstra`",
-         .default_value = Value{std::string("schiller_naumann")},
-         .choices = {"none", "stokes", "schiller_naumann", "di_felice", "gidaspow", "beetstra"}});
+         .description = "Drag law (docs/theory.md, Drag correlations): " + drag_list,
+         .default_value = Value{std::string("schiller_naumann")}, .choices = drag_choices});
+}
+
+// the pressure and added-mass forces,
+void register_pressure_and_mass_keys(Schema& s) {
   s.add({.key = "coupling.pressure_gradient", .type = ValueType::choice,
          .description = "Pressure force on the particles: `full` (-V_p grad p, buoyancy plus the flow's pressure "
                         "gradient, relaxed by the displaced added mass unless `pressure_force_relaxation = false`), "
@@ -98,6 +121,10 @@ void FluidParticleCoupling::register_keys(Schema& s) {
   s.add({.key = "coupling.virtual_mass_coefficient", .type = ValueType::real,
          .description = "C_vm of the virtual mass force (0.5: an isolated sphere in potential flow)",
          .default_value = Value{0.5}, .min = 0.0, .max = 5.0});
+}
+
+// the optional particle forces and torques,
+void register_particle_force_keys(Schema& s) {
   s.add({.key = "coupling.torque", .type = ValueType::boolean,
          .description = "Fluid torque on the particles: the rotational drag T = pi mu_f d^3 (curl(u_f)/2 - w) of a "
                         "sphere at low rotational Reynolds number, implicit in the DEM; the particles' torque is not "
@@ -141,6 +168,10 @@ void FluidParticleCoupling::register_keys(Schema& s) {
     if (p.boolean("coupling.stress_force") && !p.boolean("fluid.viscous"))
       p.fail("coupling.stress_force", "the stress force needs the fluid's viscous stresses (fluid.viscous = true)");
   });
+}
+
+// and the self-induced correction and the safety limits.
+void register_limit_keys(Schema& s) {
   s.add({.key = "coupling.self_induced_correction", .type = ValueType::boolean,
          .description = "Two-way: remove the particle's own disturbance from the fluid velocity it reads (the drag it "
                         "returned, spread by the kernel, moves the fluid where it is): an unsteady Oseen Stokeslet of the "
@@ -171,6 +202,16 @@ void FluidParticleCoupling::register_keys(Schema& s) {
   });
 }
 
+}  // namespace
+
+void FluidParticleCoupling::register_keys(Schema& s) {
+  register_kernel_keys(s);
+  register_drag_keys(s);
+  register_pressure_and_mass_keys(s);
+  register_particle_force_keys(s);
+  register_limit_keys(s);
+}
+
 FluidParticleCoupling::FluidParticleCoupling(const CaseParameters& p, DemModule& dem)
     : dem_(dem),
       two_way_(p.string("coupling.model") == "two_way"),
@@ -190,12 +231,11 @@ FluidParticleCoupling::FluidParticleCoupling(const CaseParameters& p, DemModule&
       case_file_(p.file()),
       basset_window_(p.real("coupling.basset_window")),
       previous_time_(std::numeric_limits<double>::quiet_NaN()),
-      drag_(coupling::DragModel::stokes),
+      drag_(p.string("coupling.drag") == "none" ? nullptr : &coupling::find_drag_law(p.string("coupling.drag"))),
       drag_on_(p.string("coupling.drag") != "none"),
       min_porosity_(p.real("coupling.min_porosity")),
       particle_cfl_(p.real("coupling.particle_cfl")),
       gravity_(p.vec3("physics.gravity")) {  // the DEM feels gravity whatever the fluid does
-  if (drag_on_) drag_ = coupling::parse_drag_model(p.string("coupling.drag"));
   if (p.string("geometry.vessel") == "flat" || p.string("geometry.vessel") == "elliptical") {
     rsd_cylinder_ = true;
     rsd_radius_ = 0.5 * p.real("geometry.diameter");
@@ -206,7 +246,7 @@ FluidParticleCoupling::FluidParticleCoupling(const CaseParameters& p, DemModule&
     rsd_height_ = p.real("geometry.level");
     set_bottom_criterion(p);
   }
-  kernel_.model = coupling::parse_porosity_model(p.string("coupling.porosity"));
+  kernel_.model = &coupling::find_porosity_kernel(p.string("coupling.porosity"));
   kernel_.a = p.real("coupling.kernel_radius");
   kernel_.smooth = p.string("coupling.kernel_shape") == "smooth";
   kernel_.divided_points = static_cast<int>(p.integer("coupling.divided_points"));
@@ -218,10 +258,10 @@ FluidParticleCoupling::FluidParticleCoupling(const CaseParameters& p, DemModule&
 
 std::string FluidParticleCoupling::description() const {
   std::ostringstream s;
-  s << (two_way_ ? "two-way" : "one-way") << ", porosity " << coupling::to_string(kernel_.model);
-  if (kernel_.model == coupling::PorosityModel::dual_grid)
+  s << (two_way_ ? "two-way" : "one-way") << ", porosity " << kernel_.model->name;
+  if (kernel_.model == &coupling::porosity::dual_grid)
     s << " (a = " << kernel_.a << (kernel_.smooth ? ", smooth shares" : ", equal shares") << ")";
-  s << ", eps >= " << min_porosity_ << "; forces: drag " << (drag_on_ ? coupling::to_string(drag_) : "off")
+  s << ", eps >= " << min_porosity_ << "; forces: drag " << (drag_on_ ? std::string(drag_->name) : std::string("off"))
     << " (implicit in the DEM)"
     << (pressure_gradient_ ? (pressure_relaxation_ ? ", pressure gradient (relaxed by the displaced added mass x "
                                                      + std::to_string(relaxation_margin_).substr(0, 4) + ")"
@@ -346,6 +386,26 @@ TimeStepBound FluidParticleCoupling::time_step_bound(const State& state) const {
   return b;
 }
 
+// The particles apply the pressure for the coming step dt, the fluid applied it for its
+// last one. A divergence that does not shrink with the step (a blade reaching a face, the
+// face porosity of the last step's particles) leaves a pressure ~ 1/dt whose impulse
+// dt grad p is finite; held over a longer step it would hand the particles that impulse
+// many times over. So after a shorter step the particles take its pressure for the part
+// of dt it lasted and the one they had before for the rest: they get the impulse the
+// fluid got. With steps that do not grow it is the last step's pressure.
+void FluidParticleCoupling::hold_pressure(State& state, double dt) {
+  const Grid& g = state.grid;
+  auto& held = state.fields.get(particle_pressure_name());
+  const auto& p_last = state.fields.get("pressure");
+  const double w = have_pressure_ && last_dt_ < dt ? last_dt_ / dt : 1.0;
+  if (w == 1.0)
+    held = p_last;
+  else
+    for (std::size_t c = 0; c < held.size(); ++c) held[c] = w * p_last[c] + (1.0 - w) * held[c];
+  g.fill_ghosts(held);  // zero normal gradient at walls, as the projection has it
+  have_pressure_ = true;
+}
+
 void FluidParticleCoupling::advance(State& state, double dt) {
   // The fluid at t^n, read at every particle; held by the DEM through its sub-steps.
   const Grid& g = state.grid;
@@ -355,25 +415,7 @@ void FluidParticleCoupling::advance(State& state, double dt) {
   const auto& ux = state.fields.get("u_x");
   const auto& uy = state.fields.get("u_y");
   const auto& uz = state.fields.get("u_z");
-  if (pressure_gradient_) {
-    // The particles apply the pressure for the coming step dt, the fluid applied it for
-    // its last one. A divergence that does not shrink with the step (a blade reaching a
-    // face, the face porosity of the last step's particles) leaves a pressure ~ 1/dt
-    // whose impulse dt grad p is finite; held over a longer step it would hand the
-    // particles that impulse many times over. So after a shorter step the particles take
-    // its pressure for the part of dt it lasted and the one they had before for the rest:
-    // they get the impulse the fluid got. With steps that do not grow it is the last
-    // step's pressure.
-    auto& held = state.fields.get(particle_pressure_name());
-    const auto& p_last = state.fields.get("pressure");
-    const double w = have_pressure_ && last_dt_ < dt ? last_dt_ / dt : 1.0;
-    if (w == 1.0)
-      held = p_last;
-    else
-      for (std::size_t c = 0; c < held.size(); ++c) held[c] = w * p_last[c] + (1.0 - w) * held[c];
-    g.fill_ghosts(held);  // zero normal gradient at walls, as the projection has it
-    have_pressure_ = true;
-  }
+  if (pressure_gradient_) hold_pressure(state, dt);
   last_dt_ = dt;
   const bool relax = pressure_gradient_ && pressure_relaxation_ && have_force_;
   have_force_ = pressure_gradient_;
@@ -409,7 +451,7 @@ void FluidParticleCoupling::advance(State& state, double dt) {
     if (drag_on_) {
       const coupling::DragInput in{props_.rho(a), props_.mu(a), 2.0 * r,
                                    (uf - v).norm(), std::clamp(coupling::interpolate_cell(g, eps, x), min_porosity_, 1.0)};
-      beta = coupling::drag_coefficient(drag_, in);
+      beta = coupling::drag_coefficient(*drag_, in);
     }
     Vec3 fp = Vec3::Zero();
     if (pressure_gradient_) {

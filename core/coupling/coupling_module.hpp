@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "case/schema.hpp"
-#include "coupling/drag_models.hpp"
+#include "coupling/drag_law.hpp"
 #include "coupling/porosity_kernel.hpp"
 #include "coupling/self_induced_velocity.hpp"
 #include "fluid/two_phase_flow.hpp"
@@ -69,6 +69,7 @@ class FluidParticleCoupling : public Module {
   bool uses_velocity_gradient() const { return virtual_mass_ || torque_ || magnus_ || saffman_; }
   /// The cell-centred fluid velocity the gradient is taken from.
   void fill_cell_velocity(State& state);
+  void hold_pressure(State& state, double dt);  // the pressure the particles feel this step
   static const char* previous_velocity_name(int d);
   /// Face values along d of a cell density: the mean of the two cells (walls: 0).
   static void cells_to_faces(const Grid& g, const std::vector<double>& cell, std::vector<double>& face, int d);
@@ -95,7 +96,7 @@ class FluidParticleCoupling : public Module {
   double basset_t_min_ = 0.0, basset_error_ = 0.0;
   double previous_time_;    // of the fluid velocity kept for du_f/dt (NaN: none yet)
   std::array<std::vector<double>, 3> velocity_cells_;  // cell-centred u_f components (velocity gradient)
-  coupling::DragModel drag_;
+  const coupling::DragLaw* drag_;  // nullptr: no drag
   bool drag_on_;
   coupling::KernelOptions kernel_;
   double min_porosity_;

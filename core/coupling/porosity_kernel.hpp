@@ -11,7 +11,9 @@
 //              particle centre (the "porous sphere" of Jing et al. 2016, a = 4), so a
 //              particle crossing a face changes each cell by a small step only;
 //              optionally smooth, with weights (1 - d^2/(a R)^2)^2 of the distance d of
-//              the cell centre, so that eps is continuous in the particle positions.
+//              the cell centre, so that eps is continuous in the particle positions;
+//   gaussian   a Gaussian of sigma = a R / 3 over the cells whose centres lie within a R,
+//              shifted to zero at that radius (continuous in the particle positions).
 //
 // Shares that would land outside a wall boundary or in a masked solid cell are dropped
 // and the rest renormalised, so the weights of a particle always sum to 1 and the
@@ -19,22 +21,57 @@
 // wraps. docs/theory.md (section "Particle-to-grid kernels") has the details.
 #include <array>
 #include <cstddef>
+#include <memory>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "grid/grid.hpp"
 
 namespace demvof::coupling {
 
-enum class PorosityModel { central, divided, dual_grid };
+namespace porosity {
+struct Domain;
+struct CellPoint;
+struct ShareSink;
+}  // namespace porosity
 
-/// "central", "divided", "dual_grid"; std::invalid_argument naming the choices otherwise.
-PorosityModel parse_porosity_model(const std::string& name);
-std::string to_string(PorosityModel m);
+struct KernelOptions;
+
+/// One particle-to-grid kernel: a file in coupling/porosity/ that defines a
+/// `const PorosityKernel` and one line in coupling/porosity_kernels.def that registers
+/// it. build_weights resolves it once per call and calls `visit` once per particle.
+struct PorosityKernel {
+  std::string_view name;     ///< the case's `coupling.porosity` value
+  std::string_view summary;  ///< one line for the schema and the docs
+  /// Throws std::invalid_argument for options the kernel cannot use; nullptr: any.
+  void (*check)(const KernelOptions&);
+  /// Tables shared by every particle of one build_weights call; nullptr: none.
+  std::shared_ptr<const void> (*prepare)(const KernelOptions&);
+  /// Emits the raw shares (>= 0) of one particle of radius rc (cell units) and returns how
+  /// many; the count and fill passes call it alike, so they agree entry for entry.
+  int (*visit)(const porosity::Domain&, const porosity::CellPoint&, double rc, const KernelOptions&,
+               const void* tables, porosity::ShareSink&);
+  /// Squared width of the kernel's spread beyond the cell it lands in, m^2, for the
+  /// self-induced correction (self_induced_velocity.hpp); nullptr: not calibrated for it.
+  double (*spread_squared)(const KernelOptions&, double radius);
+};
+
+namespace porosity {
+extern const PorosityKernel dual_grid;  // the paper's kernel, the default
+}  // namespace porosity
+
+/// Every registered kernel, in the order of coupling/porosity_kernels.def.
+std::span<const PorosityKernel* const> porosity_kernels();
+/// The kernel named `name`; std::invalid_argument naming the choices otherwise.
+const PorosityKernel& find_porosity_kernel(std::string_view name);
+/// The registered names, "a, b, c".
+std::string porosity_kernel_names();
 
 struct KernelOptions {
-  PorosityModel model = PorosityModel::dual_grid;
-  double a = 4.0;          ///< dual grid: cells whose centres lie within a * R of the particle centre (paper eq 16, a = 4 after Jing et al.)
+  const PorosityKernel* model = &porosity::dual_grid;
+  double a = 4.0;          ///< dual grid and gaussian: cells whose centres lie within a * R of the particle centre (paper eq 16, a = 4 after Jing et al.)
   bool smooth = false;     ///< dual grid: weights (1 - d^2/(a R)^2)^2 of the distance d of the cell centre instead of equal ones (continuous in the particle's position)
   int divided_points = 5;  ///< divided: sub-volumes on an s x s x s lattice over the sphere's bounding cube, those inside the sphere kept, equal shares
   const std::vector<char>* fluid_cells = nullptr;  ///< optional padded-layout mask: 0 = solid cell (tank wall), never receives a share
@@ -61,7 +98,7 @@ constexpr int kFallbackReach = 3;
 /// for a <= 0 (dual grid), divided_points outside [1, kMaxDividedPoints] (divided) or a
 /// mask of the wrong size, and NumericalError for a non-finite position or radius.
 ///
-/// Fallbacks (each keeps the weights summing to 1): a dual-grid particle with no cell
+/// Fallbacks (each keeps the weights summing to 1): a dual-grid or gaussian particle with no cell
 /// centre within a R (small, between centres), or any particle whose candidate cells are
 /// all dropped, goes to the nearest cell that may receive, searched outwards from the
 /// cell containing the centre (which is that cell itself unless it is masked). If no

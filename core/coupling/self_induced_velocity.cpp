@@ -31,9 +31,9 @@ double SelfInducedKernel::step_response(double s) const {
 }
 
 double self_induced_width(const KernelOptions& kernel, double radius, double h) {
-  double spread2 = 0.0;  // the kernel's own spreading beyond the cell it lands in
-  if (kernel.model == PorosityModel::dual_grid) spread2 = kernel.a * kernel.a * radius * radius;
-  if (kernel.model == PorosityModel::divided) spread2 = radius * radius;
+  // the kernel's own spreading beyond the cell it lands in (the coupling admits the
+  // correction only with kernels that state it)
+  const double spread2 = kernel.model->spread_squared ? kernel.model->spread_squared(kernel, radius) : 0.0;
   return std::sqrt(SelfInducedCalibration::grid * h * h + SelfInducedCalibration::ball * spread2);
 }
 
