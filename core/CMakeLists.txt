@@ -56,6 +56,7 @@ add_library(demvof_core STATIC
   dem/distance_field.cpp
   dem/basset_history.cpp
   dem/dem_engine.cpp
+  dem/force_pass.cpp
   dem/cpu_features.cpp
   dem/near_pair_walk.cpp
   dem/half_kick.cpp
@@ -78,7 +79,7 @@ target_compile_definitions(demvof_core PUBLIC ${HDF5_DEFINITIONS})
 # The batched contact kernel vectorises only when its square roots need not set errno
 # and its masked divisions may be evaluated for every lane (nothing here reads errno or
 # the floating-point exception flags).
-set_source_files_properties(dem/dem_engine.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+set_source_files_properties(dem/dem_engine.cpp dem/force_pass.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 # The near lists' walk computes the pairs' separations and distances as the force loop
 # does, and the half kick its velocities as the fluid-coupled kick, to the last bit, in
 # vectors or not: no multiply and add fused into one rounding.

@@ -182,6 +182,15 @@ class Engine {
   /// drift: the step's first half kick in the loop, ahead of the rows (DriftAhead);
   /// both: the last step's second with it (KickPart::both).
   void compute_forces(double dt, bool drift = false, bool both = false);
+  // compute_forces in its parts (force_pass.cpp): one thread's chunk of a pass
+  struct ForcePass;
+  void begin_chunk(ForcePass& fp);
+  void pair_rows(ForcePass& fp);
+  void flush_pairs(ForcePass& fp, int lanes);
+  void wall_rows(ForcePass& fp);
+  void flush_walls(ForcePass& fp);
+  void keep_near_pairs(ForcePass& fp);
+  void apply_spills(const ForcePass& fp);
   /// One step; more: another follows in the same run(), which may do this one's second
   /// half kick (fuse_next).
   void advance(double dt, bool more);

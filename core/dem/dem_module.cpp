@@ -71,9 +71,8 @@ dem::RollingModel rolling_model(const std::string& s) {
   if (s == "epsd") return dem::RollingModel::epsd;
   return dem::RollingModel::none;
 }
-}  // namespace
-
-void DemModule::register_keys(Schema& s) {
+// The case's keys, section by section (the user guide lists them in this order).
+void register_particle_keys(Schema& s) {
   s.add_section("physics", "Body forces shared by the modules.");
   s.add({.key = "physics.gravity", .type = ValueType::vec3, .dim = Dimension::acceleration,
          .description = "Gravitational acceleration", .default_value = Value{Vec3(0, 0, -9.81)}});
@@ -140,7 +139,9 @@ void DemModule::register_keys(Schema& s) {
   s.add({.key = "particles.pair_rolling_friction", .type = ValueType::real_list,
          .description = "Rolling friction of each pair of types, upper triangle (default: particles.rolling_friction)",
          .min = 0.0});
+}
 
+void register_wall_keys(Schema& s) {
   s.add_section("walls", "Particle-wall contacts: the domain's `wall` boundaries and an optional vessel cylinder, or the geometry's vessel, baffles, impeller and shaft.");
   s.add({.key = "walls.youngs_modulus", .type = ValueType::real, .dim = Dimension::pressure,
          .description = "Young's modulus of the walls (paper Table 3)", .default_value = Value{7e10}, .min = 0.0,
@@ -180,7 +181,9 @@ void DemModule::register_keys(Schema& s) {
   s.add({.key = "walls.head_height", .type = ValueType::real, .dim = Dimension::length,
          .description = "Depth E of the elliptical head (paper: T/6)", .default_value = Value{0.19 / 6.0}, .min = 0.0,
          .min_exclusive = true});
+}
 
+void register_insertion_keys(Schema& s) {
   s.add_section("insertion", "Where the particles start.");
   s.add({.key = "insertion.mode", .type = ValueType::choice,
          .description = "`lattice` (regular block), `random` (non-overlapping fill of a box), `rain` (spheres "
@@ -214,66 +217,90 @@ void DemModule::register_keys(Schema& s) {
          .description = "Number of spheres of the random fill (instead of volume_fraction)", .min = 1});
   s.add({.key = "insertion.seed", .type = ValueType::integer, .description = "Random seed of the fill",
          .default_value = Value{1L}, .min = 0});
+}
 
+// The checks of a case with particles, in the order their errors are reported.
+void check_type_lists(const CaseParameters& p) {
+  const long nt = p.integer("particles.types");
+  for (const char* k : {"particles.type_share", "particles.type_diameter", "particles.type_density",
+                        "particles.type_youngs_modulus", "particles.type_poisson_ratio", "walls.type_restitution",
+                        "walls.type_friction", "walls.type_rolling_friction"})
+    if (p.has(k) && static_cast<long>(p.real_list(k).size()) != nt)
+      p.fail(k, "needs one value per particle type (particles.types = " + std::to_string(nt) + "), got " +
+                    std::to_string(p.real_list(k).size()));
+  for (const char* k : {"particles.pair_restitution", "particles.pair_friction", "particles.pair_rolling_friction"})
+    if (p.has(k) && static_cast<long>(p.real_list(k).size()) != nt * (nt + 1) / 2)
+      p.fail(k, "needs one value per pair of types, the upper triangle: " + std::to_string(nt * (nt + 1) / 2) +
+                    " for " + std::to_string(nt) + " types, got " + std::to_string(p.real_list(k).size()));
+  if (p.has("particles.type_share")) {
+    double sum = 0.0;
+    for (double x : p.real_list("particles.type_share")) sum += x;
+    if (!(sum > 0.0)) p.fail("particles.type_share", "the shares add up to zero");
+  }
+}
+
+void check_fits_the_domain(const CaseParameters& p, double d) {
+  const Vec3 L = p.vec3("domain.size");
+  for (int a = 0; a < 3; ++a) {
+    if (d >= L[a]) {
+      std::ostringstream m;
+      m << "particles of diameter " << d << " m do not fit in the domain (" << L[a] << " m along " << "xyz"[a] << ")";
+      p.fail("particles.diameter", m.str());
+    }
+    const char* bk[3] = {"boundary.x", "boundary.y", "boundary.z"};
+    // the nearest image is the only one in reach when the period exceeds two cut-offs
+    const double cut = d * (1.0 + p.real("particles.skin"));
+    if (p.string(bk[a]) == "periodic" && L[a] < 2.0 * cut) {
+      std::ostringstream m;
+      m << "a periodic side for particles needs the domain at least " << 2.0 * cut << " m long along " << "xyz"[a]
+        << " (two diameters plus skins), it is " << L[a] << " m";
+      p.fail(bk[a], m.str());
+    }
+  }
+}
+
+void check_insertion(const CaseParameters& p, double d) {
+  const Vec3 o = p.vec3("domain.origin"), L = p.vec3("domain.size");
+  if (p.string("insertion.mode") == "lattice") {
+    const Index3 n = p.int3("insertion.lattice_count");
+    const double sp = p.real_or("insertion.lattice_spacing", 1.005 * d);
+    if (sp < d) p.fail("insertion.lattice_spacing", "spacing below the diameter makes the spheres overlap");
+    const Vec3 first = p.has("insertion.lattice_origin") ? p.vec3("insertion.lattice_origin") : Vec3(o + Vec3::Constant(0.5 * d));
+    for (int a = 0; a < 3; ++a) {
+      const double lo = first[a] - 0.5 * d, hi = first[a] + (n[static_cast<std::size_t>(a)] - 1) * sp + 0.5 * d;
+      if (lo < o[a] - 1e-12 || hi > o[a] + L[a] + 1e-12)
+        p.fail("insertion.lattice_count", std::string("the lattice does not fit in the domain along ") + "xyz"[a]);
+    }
+  }
+  if (p.string("insertion.mode") == "file" && !p.has("insertion.file"))
+    p.fail("insertion.mode", "file needs insertion.file, the particles file to start from");
+  if (p.string("insertion.mode") == "rain" && !p.has("insertion.count"))
+    p.fail("insertion.mode", "rain needs insertion.count, the number of spheres to rain in");
+}
+
+void check_vessel(const CaseParameters& p, double d) {
+  if (p.boolean("walls.cylinder")) {
+    const double rc = p.real("walls.cylinder_radius");
+    if (rc <= 0.5 * d) p.fail("walls.cylinder_radius", "the vessel is narrower than a particle");
+    if (p.string("walls.head") == "elliptical" && p.real("walls.head_height") > rc)
+      p.fail("walls.head_height", "an elliptical head deeper than the vessel radius is not supported");
+  } else if (p.string("walls.head") == "elliptical") {
+    p.fail("walls.head", "an elliptical head needs the vessel: set walls.cylinder = true");
+  }
+}
+}  // namespace
+
+void DemModule::register_keys(Schema& s) {
+  register_particle_keys(s);
+  register_wall_keys(s);
+  register_insertion_keys(s);
   s.add_check([](const CaseParameters& p) {
     if (p.string("particles.model") != "dem") return;
-    const long nt = p.integer("particles.types");
-    for (const char* k : {"particles.type_share", "particles.type_diameter", "particles.type_density",
-                          "particles.type_youngs_modulus", "particles.type_poisson_ratio", "walls.type_restitution",
-                          "walls.type_friction", "walls.type_rolling_friction"})
-      if (p.has(k) && static_cast<long>(p.real_list(k).size()) != nt)
-        p.fail(k, "needs one value per particle type (particles.types = " + std::to_string(nt) + "), got " +
-                      std::to_string(p.real_list(k).size()));
-    for (const char* k : {"particles.pair_restitution", "particles.pair_friction", "particles.pair_rolling_friction"})
-      if (p.has(k) && static_cast<long>(p.real_list(k).size()) != nt * (nt + 1) / 2)
-        p.fail(k, "needs one value per pair of types, the upper triangle: " + std::to_string(nt * (nt + 1) / 2) +
-                      " for " + std::to_string(nt) + " types, got " + std::to_string(p.real_list(k).size()));
-    if (p.has("particles.type_share")) {
-      double sum = 0.0;
-      for (double x : p.real_list("particles.type_share")) sum += x;
-      if (!(sum > 0.0)) p.fail("particles.type_share", "the shares add up to zero");
-    }
-    const Vec3 o = p.vec3("domain.origin"), L = p.vec3("domain.size");
+    check_type_lists(p);
     const double d = largest_diameter(p);
-    for (int a = 0; a < 3; ++a) {
-      if (d >= L[a]) {
-        std::ostringstream m;
-        m << "particles of diameter " << d << " m do not fit in the domain (" << L[a] << " m along " << "xyz"[a] << ")";
-        p.fail("particles.diameter", m.str());
-      }
-      const char* bk[3] = {"boundary.x", "boundary.y", "boundary.z"};
-      // the nearest image is the only one in reach when the period exceeds two cut-offs
-      const double cut = d * (1.0 + p.real("particles.skin"));
-      if (p.string(bk[a]) == "periodic" && L[a] < 2.0 * cut) {
-        std::ostringstream m;
-        m << "a periodic side for particles needs the domain at least " << 2.0 * cut << " m long along " << "xyz"[a]
-          << " (two diameters plus skins), it is " << L[a] << " m";
-        p.fail(bk[a], m.str());
-      }
-    }
-    if (p.string("insertion.mode") == "lattice") {
-      const Index3 n = p.int3("insertion.lattice_count");
-      const double sp = p.real_or("insertion.lattice_spacing", 1.005 * d);
-      if (sp < d) p.fail("insertion.lattice_spacing", "spacing below the diameter makes the spheres overlap");
-      const Vec3 first = p.has("insertion.lattice_origin") ? p.vec3("insertion.lattice_origin") : Vec3(o + Vec3::Constant(0.5 * d));
-      for (int a = 0; a < 3; ++a) {
-        const double lo = first[a] - 0.5 * d, hi = first[a] + (n[static_cast<std::size_t>(a)] - 1) * sp + 0.5 * d;
-        if (lo < o[a] - 1e-12 || hi > o[a] + L[a] + 1e-12)
-          p.fail("insertion.lattice_count", std::string("the lattice does not fit in the domain along ") + "xyz"[a]);
-      }
-    }
-    if (p.string("insertion.mode") == "file" && !p.has("insertion.file"))
-      p.fail("insertion.mode", "file needs insertion.file, the particles file to start from");
-    if (p.string("insertion.mode") == "rain" && !p.has("insertion.count"))
-      p.fail("insertion.mode", "rain needs insertion.count, the number of spheres to rain in");
-    if (p.boolean("walls.cylinder")) {
-      const double rc = p.real("walls.cylinder_radius");
-      if (rc <= 0.5 * d) p.fail("walls.cylinder_radius", "the vessel is narrower than a particle");
-      if (p.string("walls.head") == "elliptical" && p.real("walls.head_height") > rc)
-        p.fail("walls.head_height", "an elliptical head deeper than the vessel radius is not supported");
-    } else if (p.string("walls.head") == "elliptical") {
-      p.fail("walls.head", "an elliptical head needs the vessel: set walls.cylinder = true");
-    }
+    check_fits_the_domain(p, d);
+    check_insertion(p, d);
+    check_vessel(p, d);
   });
 }
 

@@ -80,12 +80,16 @@ double vortex_depth(const Grid& g, const std::vector<double>& alpha) {
   return zmax >= zmin ? zmax - zmin : 0.0;
 }
 
-void add_fluid_diagnostics(const FluidDiagnosticsInput& in, Diagnostics& out) {
+namespace {
+
+// The level, the largest speeds and where they are, the kinetic energy and the vortex
+// depth, reported for every case; returns the level.
+double add_flow_summary(const FluidDiagnosticsInput& in, Diagnostics& out) {
   const State& s = *in.state;
   const Grid& g = s.grid;
   const FluidProperties& pr = *in.props;
   const auto& alpha = s.fields.get("alpha");
-  const double h = g.h(), dv = g.cell_volume();
+  const double dv = g.cell_volume();
   const double* u[3] = {s.fields.get("u_x").data(), s.fields.get("u_y").data(), s.fields.get("u_z").data()};
 
   // level: column integral of alpha (not eps alpha) over the cross-section, so liquid
@@ -120,104 +124,141 @@ void add_fluid_diagnostics(const FluidDiagnosticsInput& in, Diagnostics& out) {
         }
       }
   const double area = g.extent()[0] * g.extent()[1];
-  out.emplace_back("level", g.origin()[2] + sum_alpha * dv / area);
+  const double level = g.origin()[2] + sum_alpha * dv / area;
+  out.emplace_back("level", level);
   out.emplace_back("max_velocity", umax);
   out.emplace_back("max_liquid_velocity", ul_max);
   out.emplace_back("max_velocity_alpha", a_at_max);
   out.emplace_back("kinetic_energy", ke);
   out.emplace_back("surface_height_range", vortex_depth(g, alpha));
+  return level;
+}
 
-  if (wants(in.report, "front_x")) {
-    // Surge front on the floor, defined as the interFoam peer does: in the bottom cell
-    // layer at mid-width, the alpha = 1/2 crossing interpolated linearly beyond the last
-    // cell centre with alpha > 1/2, measured from the low-x wall.
-    const int j = g.ny() / 2;
-    int last = -1;
-    for (int i = 0; i < g.nx(); ++i)
-      if (alpha[g.index(i, j, 0)] > 0.5) last = i;
-    double front = 0.0;
-    if (last >= 0) {
-      front = (last + 0.5) * h;
-      if (last + 1 < g.nx()) {
-        const double a0 = alpha[g.index(last, j, 0)], a1 = alpha[g.index(last + 1, j, 0)];
-        front += h * (a0 - 0.5) / (a0 - a1);
+void add_surge_front(const FluidDiagnosticsInput& in, Diagnostics& out) {
+  const State& s = *in.state;
+  const Grid& g = s.grid;
+  const auto& alpha = s.fields.get("alpha");
+  const double h = g.h();
+  // Surge front on the floor, defined as the interFoam peer does: in the bottom cell
+  // layer at mid-width, the alpha = 1/2 crossing interpolated linearly beyond the last
+  // cell centre with alpha > 1/2, measured from the low-x wall.
+  const int j = g.ny() / 2;
+  int last = -1;
+  for (int i = 0; i < g.nx(); ++i)
+    if (alpha[g.index(i, j, 0)] > 0.5) last = i;
+  double front = 0.0;
+  if (last >= 0) {
+    front = (last + 0.5) * h;
+    if (last + 1 < g.nx()) {
+      const double a0 = alpha[g.index(last, j, 0)], a1 = alpha[g.index(last + 1, j, 0)];
+      front += h * (a0 - 0.5) / (a0 - a1);
+    }
+  }
+  out.emplace_back("front_x", front);
+}
+
+void add_bubble(const FluidDiagnosticsInput& in, Diagnostics& out) {
+  const State& s = *in.state;
+  const Grid& g = s.grid;
+  const auto& alpha = s.fields.get("alpha");
+  const double h = g.h();
+  const double* u[3] = {s.fields.get("u_x").data(), s.fields.get("u_y").data(), s.fields.get("u_z").data()};
+  double vg = 0.0, zg = 0.0, wg = 0.0, perimeter = 0.0;
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const long c = g.index(i, j, k);
+        const double gas = 1.0 - alpha[c];
+        vg += gas;
+        zg += gas * g.cell_centre(i, j, k)[2];
+        wg += gas * 0.5 * (u[2][c] + u[2][c + g.stride(2)]);
       }
-    }
-    out.emplace_back("front_x", front);
+  if (g.ny() == 1) perimeter = contour_length_2d(g, alpha);
+  out.emplace_back("centroid_height", vg > 0 ? zg / vg : 0.0);
+  out.emplace_back("rise_velocity", vg > 0 ? wg / vg : 0.0);
+  if (g.ny() == 1 && perimeter > 0.0) {
+    const double gas_area = vg * h * h;
+    out.emplace_back("circularity", 2.0 * std::sqrt(kPi * gas_area) / perimeter);
   }
-  if (wants(in.report, "bubble")) {
-    double vg = 0.0, zg = 0.0, wg = 0.0, perimeter = 0.0;
-    for (int k = 0; k < g.nz(); ++k)
-      for (int j = 0; j < g.ny(); ++j)
-        for (int i = 0; i < g.nx(); ++i) {
-          const long c = g.index(i, j, k);
-          const double gas = 1.0 - alpha[c];
-          vg += gas;
-          zg += gas * g.cell_centre(i, j, k)[2];
-          wg += gas * 0.5 * (u[2][c] + u[2][c + g.stride(2)]);
-        }
-    if (g.ny() == 1) perimeter = contour_length_2d(g, alpha);
-    out.emplace_back("centroid_height", vg > 0 ? zg / vg : 0.0);
-    out.emplace_back("rise_velocity", vg > 0 ? wg / vg : 0.0);
-    if (g.ny() == 1 && perimeter > 0.0) {
-      const double gas_area = vg * h * h;
-      out.emplace_back("circularity", 2.0 * std::sqrt(kPi * gas_area) / perimeter);
-    }
+}
+
+void add_drop(const FluidDiagnosticsInput& in, Diagnostics& out) {
+  const State& s = *in.state;
+  const Grid& g = s.grid;
+  const auto& alpha = s.fields.get("alpha");
+  // Laplace jump: mean pressure of the cells whose 3x3x3 block is all liquid minus the
+  // mean of those whose block is all gas (the interface band excluded)
+  const auto& pf = s.fields.get("pressure");
+  double pin = 0, nin = 0, pout = 0, nout = 0;
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        double lo = 1.0, hi = 0.0;
+        for (int c = -1; c <= 1; ++c)
+          for (int b = -1; b <= 1; ++b)
+            for (int a = -1; a <= 1; ++a) {
+              const double v = alpha[g.index(i + a, j + b, k + c)];
+              lo = std::min(lo, v), hi = std::max(hi, v);
+            }
+        if (lo >= 1.0 - 1e-12) pin += pf[g.index(i, j, k)], nin += 1;
+        if (hi <= 1e-12) pout += pf[g.index(i, j, k)], nout += 1;
+      }
+  if (nin > 0 && nout > 0) out.emplace_back("pressure_jump", pin / nin - pout / nout);
+}
+
+void add_hydrostatic_error(const FluidDiagnosticsInput& in, double level, Diagnostics& out) {
+  const State& s = *in.state;
+  const Grid& g = s.grid;
+  const FluidProperties& pr = *in.props;
+  const double h = g.h();
+  // largest relative deviation from p = rho_l g (H - z) + rho_g g (top - H) in the
+  // liquid below the interface cells, H = the level
+  const auto& pf = s.fields.get("pressure");
+  const double gz = in.gravity, H = level, top = g.origin()[2] + g.extent()[2];
+  double worst = 0.0;
+  for (int k = 0; k < g.nz(); ++k) {
+    const double z = g.cell_centre(0, 0, k)[2];
+    if (z > H - h) continue;
+    const double exact = pr.rho_liquid * gz * (H - z) + pr.rho_gas * gz * (top - H);
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) worst = std::max(worst, std::abs(pf[g.index(i, j, k)] - exact) / exact);
   }
-  if (wants(in.report, "drop")) {
-    // Laplace jump: mean pressure of the cells whose 3x3x3 block is all liquid minus the
-    // mean of those whose block is all gas (the interface band excluded)
-    const auto& pf = s.fields.get("pressure");
-    double pin = 0, nin = 0, pout = 0, nout = 0;
-    for (int k = 0; k < g.nz(); ++k)
-      for (int j = 0; j < g.ny(); ++j)
-        for (int i = 0; i < g.nx(); ++i) {
-          double lo = 1.0, hi = 0.0;
-          for (int c = -1; c <= 1; ++c)
-            for (int b = -1; b <= 1; ++b)
-              for (int a = -1; a <= 1; ++a) {
-                const double v = alpha[g.index(i + a, j + b, k + c)];
-                lo = std::min(lo, v), hi = std::max(hi, v);
-              }
-          if (lo >= 1.0 - 1e-12) pin += pf[g.index(i, j, k)], nin += 1;
-          if (hi <= 1e-12) pout += pf[g.index(i, j, k)], nout += 1;
-        }
-    if (nin > 0 && nout > 0) out.emplace_back("pressure_jump", pin / nin - pout / nout);
+  out.emplace_back("hydrostatic_pressure_error", worst);
+}
+
+void add_wave_amplitude(const FluidDiagnosticsInput& in, Diagnostics& out) {
+  const State& s = *in.state;
+  const Grid& g = s.grid;
+  const auto& alpha = s.fields.get("alpha");
+  const double h = g.h();
+  // first cosine mode of the column height along x; the column height is the cell
+  // average of the surface height, whose mode is damped by sinc(k h / 2)
+  const double L = g.extent()[0], k = 2.0 * kPi / L;
+  std::vector<double> H(static_cast<std::size_t>(g.nx()), 0.0);
+  double mean = 0.0;
+  for (int i = 0; i < g.nx(); ++i) {
+    double col = 0.0;
+    for (int kk = 0; kk < g.nz(); ++kk)
+      for (int j = 0; j < g.ny(); ++j) col += alpha[g.index(i, j, kk)];
+    H[static_cast<std::size_t>(i)] = col * h / g.ny();
+    mean += H[static_cast<std::size_t>(i)] / g.nx();
   }
-  if (wants(in.report, "hydrostatic")) {
-    // largest relative deviation from p = rho_l g (H - z) + rho_g g (top - H) in the
-    // liquid below the interface cells, H = the level
-    const auto& pf = s.fields.get("pressure");
-    const double gz = in.gravity, H = g.origin()[2] + sum_alpha * dv / area, top = g.origin()[2] + g.extent()[2];
-    double worst = 0.0;
-    for (int k = 0; k < g.nz(); ++k) {
-      const double z = g.cell_centre(0, 0, k)[2];
-      if (z > H - h) continue;
-      const double exact = pr.rho_liquid * gz * (H - z) + pr.rho_gas * gz * (top - H);
-      for (int j = 0; j < g.ny(); ++j)
-        for (int i = 0; i < g.nx(); ++i) worst = std::max(worst, std::abs(pf[g.index(i, j, k)] - exact) / exact);
-    }
-    out.emplace_back("hydrostatic_pressure_error", worst);
-  }
-  if (wants(in.report, "wave")) {
-    // first cosine mode of the column height along x; the column height is the cell
-    // average of the surface height, whose mode is damped by sinc(k h / 2)
-    const double L = g.extent()[0], k = 2.0 * kPi / L;
-    std::vector<double> H(static_cast<std::size_t>(g.nx()), 0.0);
-    double mean = 0.0;
-    for (int i = 0; i < g.nx(); ++i) {
-      double col = 0.0;
-      for (int kk = 0; kk < g.nz(); ++kk)
-        for (int j = 0; j < g.ny(); ++j) col += alpha[g.index(i, j, kk)];
-      H[static_cast<std::size_t>(i)] = col * h / g.ny();
-      mean += H[static_cast<std::size_t>(i)] / g.nx();
-    }
-    double a = 0.0;
-    for (int i = 0; i < g.nx(); ++i) a += (H[static_cast<std::size_t>(i)] - mean) * std::cos(k * (g.origin()[0] + (i + 0.5) * h - g.origin()[0]));
-    a *= 2.0 / g.nx();
-    const double x = 0.5 * k * h;
-    out.emplace_back("amplitude", a / (std::sin(x) / x));
-  }
+  double a = 0.0;
+  for (int i = 0; i < g.nx(); ++i) a += (H[static_cast<std::size_t>(i)] - mean) * std::cos(k * (g.origin()[0] + (i + 0.5) * h - g.origin()[0]));
+  a *= 2.0 / g.nx();
+  const double x = 0.5 * k * h;
+  out.emplace_back("amplitude", a / (std::sin(x) / x));
+}
+
+}  // namespace
+
+void add_fluid_diagnostics(const FluidDiagnosticsInput& in, Diagnostics& out) {
+  const double level = add_flow_summary(in, out);
+  if (wants(in.report, "front_x")) add_surge_front(in, out);
+  if (wants(in.report, "bubble")) add_bubble(in, out);
+  if (wants(in.report, "drop")) add_drop(in, out);
+  if (wants(in.report, "hydrostatic")) add_hydrostatic_error(in, level, out);
+  if (wants(in.report, "wave")) add_wave_amplitude(in, out);
 }
 
 }  // namespace demvof

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <iostream>
 #include <sstream>
 
@@ -27,7 +28,10 @@ TurbulenceModel parse_model(const std::string& s) {
   if (s == "k_epsilon") return TurbulenceModel::k_epsilon;
   if (s == "rsm") return TurbulenceModel::rsm;
   if (s == "wale") return TurbulenceModel::wale;
-  return TurbulenceModel::laminar;
+  if (s == "laminar") return TurbulenceModel::laminar;
+  // the schema admits only the names above; a name added there and not here must not
+  // run as laminar
+  throw std::invalid_argument("unknown turbulence model '" + s + "' (choices: laminar, k_epsilon, rsm, wale)");
 }
 
 // Copy the ghosts of periodic axes from the cells they wrap, ghosts of the other axes
@@ -464,20 +468,53 @@ void TurbulenceModule::advance_k_epsilon(State& state, double dt) {
   step_.epsilon_bound += bounds;
 }
 
-void TurbulenceModule::advance_rsm(State& state, double dt) {
-  const Grid& g = state.grid;
-  std::array<std::vector<double>*, 6> R;
-  for (int c = 0; c < 6; ++c) R[static_cast<std::size_t>(c)] = &state.fields.get(stress_name(c));
-  auto& e = state.fields.get(kEps);
-  const double yp = 0.5 * g.h();
-  const double cmu34 = std::pow(C_.c_mu, 0.75);
-  const double c_l = cmu34 / C_.kappa;  // wall-reflection length: f = C_l k^(3/2) / (eps d) is 1 in the log layer
-  TransportInputs in;
-  in.grid = &g;
-  in.walls = &walls_;
-  for (int d = 0; d < 3; ++d) in.u[static_cast<std::size_t>(d)] = state.fields.get(face_velocity_name(d)).data();
-  // generalised-gradient diffusivity along each face direction d: nu + C_s (k / eps) R_dd
-  // (the face-normal part of Daly & Harlow's tensor), and C_eps (k / eps) R_dd for epsilon
+namespace {
+
+// Production P_ij = -(R_ik dU_j/dx_k + R_jk dU_i/dx_k) of the stresses r under the
+// velocity gradient G (G[a][b] = dU_a/dx_b), and the rapid pressure-strain
+// phi2_ij = -C_2 (P_ij - 2/3 P_k delta_ij) (isotropisation of production); returns P_k.
+inline double production_and_rapid_strain(const double r[3][3], const double G[3][3], double c2, double P[3][3],
+                                          double phi2[3][3]) {
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      double v = 0.0;
+      for (int m = 0; m < 3; ++m) v -= r[a][m] * G[b][m] + r[b][m] * G[a][m];
+      P[a][b] = v;
+    }
+  const double Pk = 0.5 * (P[0][0] + P[1][1] + P[2][2]);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) phi2[a][b] = -c2 * (P[a][b] - (a == b ? 2.0 / 3.0 * Pk : 0.0));
+  return Pk;
+}
+
+// Wall reflection (Gibson & Launder 1978) about the wall normal nv, damped by
+// f = C_l k^(3/2) / (eps d) <= 1: phiw = f (c1w_ek (R_nn delta - 3/2 R_n n - 3/2 n R_n)
+// + c2w (phi2_nn delta - 3/2 phi2_n n - 3/2 n phi2_n)), with c1w_ek = C_1w eps / k.
+inline void wall_reflection(const double r[3][3], const double phi2[3][3], const double nv[3], double f, double c1w_ek,
+                            double c2w, double phiw[3][3]) {
+  double rnn = 0.0, pnn = 0.0, rn[3] = {}, pn[3] = {};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      rnn += r[a][b] * nv[a] * nv[b];
+      pnn += phi2[a][b] * nv[a] * nv[b];
+      rn[a] += r[a][b] * nv[b];
+      pn[a] += phi2[a][b] * nv[b];
+    }
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      const double d = a == b ? 1.0 : 0.0;
+      phiw[a][b] = f * (c1w_ek * (rnn * d - 1.5 * rn[a] * nv[b] - 1.5 * rn[b] * nv[a]) +
+                        c2w * (pnn * d - 1.5 * pn[a] * nv[b] - 1.5 * pn[b] * nv[a]));
+    }
+}
+
+}  // namespace
+
+// The generalised-gradient diffusivity along each face direction d, nu + C_s (k / eps) R_dd
+// (the face-normal part of Daly & Harlow's tensor), and C_eps (k / eps) R_dd for epsilon;
+// with cross diffusion also the off-diagonal R_xy, R_xz, R_yz, bounded like the diagonal.
+void TurbulenceModule::rsm_diffusivities(const Grid& g, const std::array<std::vector<double>*, 6>& R,
+                                         const std::vector<double>& e) {
   std::array<std::vector<double>, 3>& ge = gamma_eps_;
   for_cells(g, [&](long c) {
     const std::size_t u = static_cast<std::size_t>(c);
@@ -504,6 +541,22 @@ void TurbulenceModule::advance_rsm(State& state, double dt) {
       g.fill_ghosts(cross_eps_[static_cast<std::size_t>(d)]);
     }
   }
+}
+
+void TurbulenceModule::advance_rsm(State& state, double dt) {
+  const Grid& g = state.grid;
+  std::array<std::vector<double>*, 6> R;
+  for (int c = 0; c < 6; ++c) R[static_cast<std::size_t>(c)] = &state.fields.get(stress_name(c));
+  auto& e = state.fields.get(kEps);
+  const double yp = 0.5 * g.h();
+  const double cmu34 = std::pow(C_.c_mu, 0.75);
+  const double c_l = cmu34 / C_.kappa;  // wall-reflection length: f = C_l k^(3/2) / (eps d) is 1 in the log layer
+  TransportInputs in;
+  in.grid = &g;
+  in.walls = &walls_;
+  for (int d = 0; d < 3; ++d) in.u[static_cast<std::size_t>(d)] = state.fields.get(face_velocity_name(d)).data();
+  rsm_diffusivities(g, R, e);
+  std::array<std::vector<double>, 3>& ge = gamma_eps_;
   in.gamma = {gamma_[0].data(), gamma_[1].data(), gamma_[2].data()};
   TransportInputs ine = in;
   ine.gamma = {ge[0].data(), ge[1].data(), ge[2].data()};
@@ -539,38 +592,15 @@ void TurbulenceModule::advance_rsm(State& state, double dt) {
           double G[3][3];
           for (int a = 0; a < 3; ++a)
             for (int b = 0; b < 3; ++b) G[a][b] = grad_[static_cast<std::size_t>(3 * a + b)][u];
-          // production P_ij = -(R_ik dU_j/dx_k + R_jk dU_i/dx_k)
           double P[3][3], phi2[3][3];
-          for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b) {
-              double v = 0.0;
-              for (int m = 0; m < 3; ++m) v -= r[a][m] * G[b][m] + r[b][m] * G[a][m];
-              P[a][b] = v;
-            }
-          const double Pk = 0.5 * (P[0][0] + P[1][1] + P[2][2]);
-          // rapid pressure-strain (isotropisation of production)
-          for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b) phi2[a][b] = -C_.c2 * (P[a][b] - (a == b ? 2.0 / 3.0 * Pk : 0.0));
+          const double Pk = production_and_rapid_strain(r, G, C_.c2, P, phi2);
           // wall reflection (Gibson & Launder 1978), damped by f = C_l k^(3/2) / (eps d) <= 1
           double phiw[3][3] = {};
           const double dwall = walls_.wall_distance[u];
           if (dwall < 1e30) {
             const double f = std::min(1.0, c_l * std::pow(k0, 1.5) / (e0 * std::max(dwall, 1e-30)));
             const double nv[3] = {walls_.wall_normal[0][u], walls_.wall_normal[1][u], walls_.wall_normal[2][u]};
-            double rnn = 0.0, pnn = 0.0, rn[3] = {}, pn[3] = {};
-            for (int a = 0; a < 3; ++a)
-              for (int b = 0; b < 3; ++b) {
-                rnn += r[a][b] * nv[a] * nv[b];
-                pnn += phi2[a][b] * nv[a] * nv[b];
-                rn[a] += r[a][b] * nv[b];
-                pn[a] += phi2[a][b] * nv[b];
-              }
-            for (int a = 0; a < 3; ++a)
-              for (int b = 0; b < 3; ++b) {
-                const double d = a == b ? 1.0 : 0.0;
-                phiw[a][b] = f * (C_.c1_wall * ek * (rnn * d - 1.5 * rn[a] * nv[b] - 1.5 * rn[b] * nv[a]) +
-                                  C_.c2_wall * (pnn * d - 1.5 * pn[a] * nv[b] - 1.5 * pn[b] * nv[a]));
-              }
+            wall_reflection(r, phi2, nv, f, C_.c1_wall * ek, C_.c2_wall, phiw);
           }
           // R' (1 + dt C1 eps/k) = R* + dt (P + phi2 + phiw + 2/3 (C1 - 1) eps delta): the slow
           // pressure-strain and the dissipation together are -C1 eps/k R + 2/3 (C1 - 1) eps delta

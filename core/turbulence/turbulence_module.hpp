@@ -101,6 +101,7 @@ class TurbulenceModule : public Module {
   void wall_gradients(const State& state);
   void advance_k_epsilon(State& state, double dt);
   void advance_rsm(State& state, double dt);
+  void rsm_diffusivities(const Grid& g, const std::array<std::vector<double>*, 6>& R, const std::vector<double>& e);
   void update_viscosity(State& state);
   void publish(State& state);
   void check_limiters(const State& state);

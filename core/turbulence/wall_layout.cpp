@@ -6,17 +6,37 @@
 
 namespace demvof {
 
-WallLayout WallLayout::build(const Grid& g, const FluidBoundaries& bc, const std::array<const std::vector<double>*, 3>& open) {
-  WallLayout w;
-  const std::size_t n = g.padded_size();
-  w.fluid.assign(n, 0);
-  w.walls.assign(n, 0);
-  w.box_walls.assign(n, 0);
-  for (auto& p : w.passable) p.assign(n, 0);
-  const auto is_open = [&](int d, long f) { return (*open[static_cast<std::size_t>(d)])[static_cast<std::size_t>(f)] > 0.5; };
+namespace {
 
-  // a cell holds fluid when one of its faces is open (the geometry closes every face of
-  // a solid cell, and the box sides stay open in the open fractions)
+// Whether face f normal to d is open (its open fraction above one half).
+struct OpenFaces {
+  const std::array<const std::vector<double>*, 3>& open;
+  bool operator()(int d, long f) const { return (*open[static_cast<std::size_t>(d)])[static_cast<std::size_t>(f)] > 0.5; }
+};
+
+// fn(ghost, image, d, beyond_high) for every ghost across a periodic side d whose image
+// in the box is an interior cell.
+template <class Fn>
+void for_each_periodic_ghost(const Grid& g, Fn&& fn) {
+  for (int d = 0; d < 3; ++d) {
+    if (g.boundary(d) != BoundaryKind::periodic) continue;
+    for (int k = -g.ghost(); k < g.nz() + g.ghost(); ++k)
+      for (int j = -g.ghost(); j < g.ny() + g.ghost(); ++j)
+        for (int i = -g.ghost(); i < g.nx() + g.ghost(); ++i) {
+          int ijk[3] = {i, j, k};
+          if (ijk[d] >= 0 && ijk[d] < g.n(d)) continue;
+          int src[3] = {i, j, k};
+          src[d] = (ijk[d] % g.n(d) + g.n(d)) % g.n(d);
+          bool inside = true;
+          for (int e = 0; e < 3; ++e) inside = inside && src[e] >= 0 && src[e] < g.n(e);
+          if (inside)
+            fn(static_cast<std::size_t>(g.index(i, j, k)), static_cast<std::size_t>(g.index(src[0], src[1], src[2])), d, ijk[d] == g.n(d));
+        }
+  }
+}
+
+// A cell holds fluid when one of its faces is open; periodic ghosts mirror the cells they wrap.
+void mark_fluid_cells(WallLayout& w, const Grid& g, const OpenFaces& is_open) {
   for (int k = 0; k < g.nz(); ++k)
     for (int j = 0; j < g.ny(); ++j)
       for (int i = 0; i < g.nx(); ++i) {
@@ -25,28 +45,13 @@ WallLayout WallLayout::build(const Grid& g, const FluidBoundaries& bc, const std
         for (int d = 0; d < 3 && !any; ++d) any = is_open(d, c) || is_open(d, c + g.stride(d));
         w.fluid[static_cast<std::size_t>(c)] = any;
       }
-  // fn(ghost, image, d, beyond_high) for every ghost across a periodic side d whose
-  // image in the box is an interior cell
-  const auto for_each_periodic_ghost = [&](auto&& fn) {
-    for (int d = 0; d < 3; ++d) {
-      if (g.boundary(d) != BoundaryKind::periodic) continue;
-      for (int k = -g.ghost(); k < g.nz() + g.ghost(); ++k)
-        for (int j = -g.ghost(); j < g.ny() + g.ghost(); ++j)
-          for (int i = -g.ghost(); i < g.nx() + g.ghost(); ++i) {
-            int ijk[3] = {i, j, k};
-            if (ijk[d] >= 0 && ijk[d] < g.n(d)) continue;
-            int src[3] = {i, j, k};
-            src[d] = (ijk[d] % g.n(d) + g.n(d)) % g.n(d);
-            bool inside = true;
-            for (int e = 0; e < 3; ++e) inside = inside && src[e] >= 0 && src[e] < g.n(e);
-            if (inside)
-              fn(static_cast<std::size_t>(g.index(i, j, k)), static_cast<std::size_t>(g.index(src[0], src[1], src[2])), d, ijk[d] == g.n(d));
-          }
-    }
-  };
   // periodic ghosts mirror the fluid flag of the cells they wrap
-  for_each_periodic_ghost([&](std::size_t to, std::size_t from, int, bool) { w.fluid[to] = w.fluid[from]; });
+  for_each_periodic_ghost(g, [&](std::size_t to, std::size_t from, int, bool) { w.fluid[to] = w.fluid[from]; });
+}
 
+// The wall faces of every fluid cell (a closed face, or a no-slip side of the box) and the
+// faces the transport passes.
+void mark_walls_and_passable_faces(WallLayout& w, const Grid& g, const FluidBoundaries& bc, const OpenFaces& is_open) {
   for (int k = 0; k < g.nz(); ++k)
     for (int j = 0; j < g.ny(); ++j)
       for (int i = 0; i < g.nx(); ++i) {
@@ -78,11 +83,15 @@ WallLayout WallLayout::build(const Grid& g, const FluidBoundaries& bc, const std
   // and their faces pass as those of the cells they wrap (the cross diffusion of
   // cell_transport reads a tangential derivative in the cell across a periodic side);
   // the low face along d of the cell just beyond the high side is the box's own high face
-  for_each_periodic_ghost([&](std::size_t to, std::size_t from, int d, bool beyond_high) {
+  for_each_periodic_ghost(g, [&](std::size_t to, std::size_t from, int d, bool beyond_high) {
     for (int e = 0; e < 3; ++e)
       if (!(e == d && beyond_high)) w.passable[static_cast<std::size_t>(e)][to] = w.passable[static_cast<std::size_t>(e)][from];
   });
 
+}
+
+void mark_fluid_edges(WallLayout& w, const Grid& g, const FluidBoundaries& bc) {
+  const std::size_t n = g.padded_size();
   // The edges: the face between cell q - e_dir and cell q passes when both cells are in
   // the box (or wrap to it) and `passable` says so; on a side of the box it passes when
   // that side is open (fluid leaves there) and the inside cell holds fluid.
@@ -124,6 +133,10 @@ WallLayout WallLayout::build(const Grid& g, const FluidBoundaries& bc, const std
         }
   }
 
+}
+
+void set_wall_distance(WallLayout& w, const Grid& g) {
+  const std::size_t n = g.padded_size();
   // Nearest wall face centre of every fluid cell: seeded from the wall faces, then
   // propagated between neighbours in forward and backward raster sweeps (a vector
   // distance transform, Danielsson 1980) until nothing changes.
@@ -185,6 +198,22 @@ WallLayout WallLayout::build(const Grid& g, const FluidBoundaries& bc, const std
         const Vec3 nv = (g.cell_centre(i, j, k) - nearest[u]) / std::max(dist[u], 1e-30);
         for (int d = 0; d < 3; ++d) w.wall_normal[static_cast<std::size_t>(d)][u] = nv[d];
       }
+}
+
+}  // namespace
+
+WallLayout WallLayout::build(const Grid& g, const FluidBoundaries& bc, const std::array<const std::vector<double>*, 3>& open) {
+  WallLayout w;
+  const std::size_t n = g.padded_size();
+  w.fluid.assign(n, 0);
+  w.walls.assign(n, 0);
+  w.box_walls.assign(n, 0);
+  for (auto& p : w.passable) p.assign(n, 0);
+  const OpenFaces is_open{open};
+  mark_fluid_cells(w, g, is_open);
+  mark_walls_and_passable_faces(w, g, bc, is_open);
+  mark_fluid_edges(w, g, bc);
+  set_wall_distance(w, g);
   return w;
 }
 
