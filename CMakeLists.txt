@@ -35,7 +35,7 @@ find_package(CGAL REQUIRED)
 
 # ParaView links the Open MPI build of HDF5; the project's own HDF5 I/O must use the
 # same build so that one HDF5 is loaded per process. The order below is the one that
-# makes ParaView's exported VTK targets resolve (see shared/PLATFORM.md).
+# makes ParaView's exported VTK targets resolve: MPI and HDF5 first, then ParaView.
 find_package(MPI REQUIRED COMPONENTS C)
 set(HDF5_PREFER_PARALLEL ON)
 find_package(HDF5 REQUIRED COMPONENTS C HL)

@@ -55,7 +55,7 @@ nlohmann::json bench_vof(int n, int steps) {
   j["module_seconds"] = share;
   return j;
 }
-// The LIGGGHTS peer's workload (shared/peers/liggghts-dem.sh): N spheres, d = 2 mm,
+// The LIGGGHTS peer's workload (benchmarks/peers/liggghts-dem.sh): N spheres, d = 2 mm,
 // rho = 1200, E = 1e6 Pa, nu = 0.25, e = 0.5, mu = 0.5, mu_r = 0.01 (CDT), box
 // 0.19 x 0.19 x 0.25 m with six walls of the same material, gravity -z.
 // (a) dilute: random fill at solid fraction 0.04 in z < 0.149 m, 2000 timed steps at 5e-6 s;
@@ -136,7 +136,7 @@ nlohmann::json bench_dem(long n, int steps, bool bed, const std::string& bed_sta
 
 // Water-air two-phase steps (projection, MGPCG, VOF with momentum). The dam break is
 // the Martin & Moyce case of cases/validation/dam-break.toml (and of the interFoam peer,
-// shared/peers/interfoam-dambreak.sh) run from rest to `end` s; the boxes are cubes with
+// benchmarks/peers/interfoam-dambreak.sh) run from rest to `end` s; the boxes are cubes with
 // a water column of half their width and height collapsing, timed over `steps` steps
 // after 10 warm-up steps.
 nlohmann::json fluid_run(const std::string& name, const std::string& text, int steps, double end,

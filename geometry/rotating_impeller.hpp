@@ -1,6 +1,7 @@
 #pragma once
 // The impeller (hub, blades and shaft) as a rotating immersed boundary. Its signed
-// distance is computed once, with CGAL, on a fine grid (h/2) in the impeller's own frame;
+// distance is computed once, with CGAL, on a fine grid in the impeller's own frame
+// (min(h/2, a quarter of its thinnest part) for the built impeller, h/8 for an STL one);
 // each step every face near the impeller is rotated back into that frame and the
 // distance interpolated there (no CGAL query in the time loop). The faces whose segment
 // between the two cell centres crosses the solid (so a 2 mm blade on 4 mm cells blocks

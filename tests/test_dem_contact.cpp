@@ -266,12 +266,11 @@ TEST(DemContact, EnergyIsConservedWithoutDissipation) {
   // Velocity Verlet is second order: the energy error of a collision falls as dt^2, and
   // 1e5 steps hold half the collisions when dt halves, so the drift over 1e5 steps falls
   // ~8x. The gas is chaotic: the worst drift is one sample of a spread, which rounding
-  // alone moves. Over 8 seeds of the initial velocities (2026-12-15, before and after
-  // the batched contact kernel alike): 0.6-1.8e-3 at 0.1 T_R, 0.7-1.8e-4 at 0.05 T_R
-  // (this seed once gave 9.2e-5, and 1.2e-4 after the kernel's rounding changed), and
-  // 0.4-2.2e-5 at 0.025 T_R, the step at which 1e-4 holds for every seed. With the
-  // kernel's shared reciprocals (2026-12-16) this seed gives 5.3e-4, 1.6e-4 and 2.0e-5;
-  // with the AVX-512 kernel's roots by Newton's method 5.4e-4, 2.0e-4 and 2.2e-5.
+  // alone moves. Over 8 seeds of the initial velocities: 0.6-1.8e-3 at 0.1 T_R,
+  // 0.7-1.8e-4 at 0.05 T_R and 0.4-2.2e-5 at 0.025 T_R, the step at which 1e-4 holds for
+  // every seed. This seed gives 5.3e-4, 1.6e-4 and 2.0e-5 with the portable kernel and
+  // 5.4e-4, 2.0e-4 and 2.2e-5 with the AVX-512 kernel (its roots by Newton's method): the
+  // rounding of a kernel moves the sample, not the order.
   long collisions = 0, collisions_mid = 0, collisions_coarse = 0;
   const double fine = energy_drift(0.025, collisions);
   const double mid = energy_drift(0.05, collisions_mid);

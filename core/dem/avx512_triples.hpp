@@ -28,8 +28,8 @@ __attribute__((DEMVOF_AVX512_TARGET, always_inline)) inline Components component
 
 /// Eight rows of eight values (one a slot: r[l] holds slot l's values) into eight columns
 /// (out[c] holds value c of the eight slots): 8 plain loads and 24 permutes on the shuffle
-/// port instead of eight gathers, which were the slower on AMD's Zen 5 (docs/performance.md,
-/// the eighth entry of 2026-12-16).
+/// port instead of eight gathers, which are the slower on processors whose gathers split
+/// into one load a lane (docs/dem-kernels.md, "The kernels").
 __attribute__((DEMVOF_AVX512_TARGET, always_inline)) inline void transpose8(const __m512d (&r)[8], __m512d (&out)[8]) {
   __m512d t[8];  // pairs of rows interleaved: values 0 2 4 6 and 1 3 5 7
   for (int l = 0; l < 8; l += 2) t[l] = _mm512_unpacklo_pd(r[l], r[l + 1]), t[l + 1] = _mm512_unpackhi_pd(r[l], r[l + 1]);

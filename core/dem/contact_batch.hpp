@@ -7,8 +7,8 @@
 // the forces and writes the springs back. The model is
 // the one of hertz_mindlin() (hertz_mindlin.hpp, docs/theory.md "DEM contact model"),
 // written without branches; tests/test_dem_contact.cpp holds the two together. The same
-// lane code runs in AVX-512 vectors of eight in contact_kernel_avx512.cpp, which gathers
-// the spheres' values instead of transposing them.
+// lane code runs in AVX-512 vectors of eight in contact_kernel_avx512.cpp, which loads
+// each sphere's values as rows and transposes them in registers (transpose8).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>

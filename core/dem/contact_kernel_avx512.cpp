@@ -50,9 +50,8 @@ struct Avx512Math {
   static double largest(V v) { return _mm512_reduce_max_pd(reinterpret_cast<__m512d>(v)); }
   /// The lanes' spheres' values (motion::kV ...): per sphere its v and w (a row of
   /// four and four) and its motion record (a row of eight) loaded whole and transposed
-  /// in registers (transpose8). They were 28 gathers for the two spheres; on AMD's Zen 5
-  /// the loads and 48 permutes instead took 0.88 of the bed's CPU time (2026-12-16,
-  /// sharing one core).
+  /// in registers (transpose8) instead of 28 gathers for the two spheres, which were the
+  /// slower (docs/dem-kernels.md, "The kernels").
   /// Mass and inertia are computed from the radii instead where the engine says they are
   /// the radii's (SphereState::mass_per_cubed_radius), and the records' columns unused.
   struct Spheres {

@@ -1,6 +1,6 @@
 #pragma once
 // A prescribed, exactly (discretely) divergence-free velocity field for transport tests
-// and the foundation demo. Face velocities are the discrete curl of a vector potential
+// and the VOF validation cases. Face velocities are the discrete curl of a vector potential
 // A sampled on cell edges, so sum of face fluxes of every cell is zero to round-off and
 // a conservative VOF scheme keeps the liquid volume to round-off. See docs/theory.md,
 // "Prescribed flows".
