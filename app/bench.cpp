@@ -16,6 +16,7 @@
 #include "dem/insertion.hpp"
 #include "common/build_info.hpp"
 #include "fluid/pressure_solver.hpp"
+#include "geometry/geometry_modules.hpp"
 #include "geometry/rotating_impeller.hpp"
 #include "geometry/tank_builder.hpp"
 #include "geometry/tank_geometry_module.hpp"
@@ -145,7 +146,7 @@ nlohmann::json fluid_run(const std::string& name, const std::string& text, int s
                                              : load_case_file(case_schema(), case_file, overrides);
   const std::string scratch = (std::filesystem::temp_directory_path() / "demvof-bench").string();
   auto sim = make_simulation(p, scratch);
-  add_geometry_modules(*sim, p);
+  geometry::add_geometry_modules(*sim, p);
   Simulation& s = *sim;
   s.start();
   const TwoPhaseFlow* fluid = nullptr;

@@ -11,6 +11,7 @@
 
 #include "case/case_loader.hpp"
 #include "commands.hpp"
+#include "geometry/geometry_modules.hpp"
 #include "common/build_info.hpp"
 #include "common/timer.hpp"
 #include "solver/case_setup.hpp"
@@ -45,7 +46,7 @@ int run_catalyst_bench(const BenchOptions& o) {
     Timing r;
     const auto t0 = Clock::now();
     auto sim = make_simulation(p, out);
-    add_geometry_modules(*sim, p);
+    geometry::add_geometry_modules(*sim, p);
     catalyst::CatalystAdaptor* adaptor = nullptr;
     if (with_catalyst) {
       auto settings = catalyst::make_settings(p, true, "", {}, out);

@@ -8,8 +8,7 @@
 #include "case/case_loader.hpp"
 #include "common/build_info.hpp"
 #include "common/error.hpp"
-#include "geometry/rotating_impeller.hpp"
-#include "geometry/tank_geometry_module.hpp"
+#include "geometry/geometry_modules.hpp"
 #include "io/summary_writer.hpp"
 #include "solver/case_setup.hpp"
 #ifdef DEMVOF_HAVE_CATALYST
@@ -46,13 +45,6 @@ void report_modules(const Simulation& sim) {
 
 }  // namespace
 
-void add_geometry_modules(Simulation& sim, const CaseParameters& p) {
-  if (p.string("geometry.vessel") == "none") return;
-  sim.add_module(std::make_unique<geometry::TankGeometry>(p));
-  if (p.string("geometry.impeller") != "none" && p.real("geometry.speed") > 0.0)
-    sim.add_module(std::make_unique<geometry::RotatingImpeller>(p));
-}
-
 int run_case(const RunOptions& o) {
   set_threads(o.threads);
   const bool catalyst = o.images || !o.live_url.empty() || !o.catalyst_scripts.empty();
@@ -69,7 +61,7 @@ int run_case(const RunOptions& o) {
     const CaseParameters p = load_case_file(case_schema(), o.case_file, o.overrides);
     const std::string out = o.out_dir.empty() ? "results/" + p.string("case.name") : o.out_dir;
     sim = make_simulation(p, out);
-    add_geometry_modules(*sim, p);
+    geometry::add_geometry_modules(*sim, p);
 #ifdef DEMVOF_HAVE_CATALYST
     if (catalyst) {
       auto settings = catalyst::make_settings(p, o.images, o.live_url, o.catalyst_scripts, out);

@@ -52,8 +52,4 @@ int run_bench(const BenchOptions& o);
 /// `demvof bench catalyst`: the wall time Catalyst adds to a case (the demo by default).
 int run_catalyst_bench(const BenchOptions& o);
 
-/// The tank parts of a case (the geometry library sits above core): the fixed solid and,
-/// when it turns, the impeller as an immersed boundary.
-void add_geometry_modules(Simulation& sim, const CaseParameters& p);
-
 }  // namespace demvof::app

@@ -34,7 +34,8 @@ target_link_libraries(demvof_tests PRIVATE demvof_core demvof_geometry GTest::gt
 target_compile_definitions(demvof_tests PRIVATE
   DEMVOF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DEMVOF_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/test-output")
-# Labels: unit (fast, default), validation (long physics runs, CI runs their short form).
+# Labels: unit (fast), validation (long physics runs, CI runs their short form), cli,
+# catalyst, dev (code rules); a plain ctest runs them all.
 if(DEMVOF_WITH_CATALYST)
   target_sources(demvof_tests PRIVATE test_catalyst_data.cpp)
   target_link_libraries(demvof_tests PRIVATE demvof_catalyst)
@@ -88,6 +89,10 @@ find_program(DEMVOF_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT DEMVOF_PYTHON3)
   find_program(DEMVOF_PYTHON3 python3 REQUIRED)
 endif()
+# no function in core/ longer than 120 lines (docs/developing.md, code rules)
+add_test(NAME dev_longest_functions
+         COMMAND ${DEMVOF_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/dev/longest-functions.py core --top 5 --max 120)
+set_tests_properties(dev_longest_functions PROPERTIES LABELS dev TIMEOUT 60)
 add_test(NAME validation_vof_transport
          COMMAND ${DEMVOF_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/validation/vof_transport.py $<TARGET_FILE:demvof> --short --check)
 set_tests_properties(validation_vof_transport PROPERTIES LABELS validation TIMEOUT 600 ENVIRONMENT "${DEMVOF_TEST_ENV}")

@@ -5,8 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "geometry/rotating_impeller.hpp"
-#include "geometry/tank_geometry_module.hpp"
+#include "geometry/geometry_modules.hpp"
 #include "support.hpp"
 
 namespace demvof::test {
@@ -21,8 +20,7 @@ inline std::unique_ptr<Simulation> run_tank_case(const std::string& case_file, s
   overrides.push_back("output.progress_interval=1000");
   const CaseParameters p = load_case_file(case_schema(), path, overrides);
   auto sim = make_simulation(p, dir);
-  sim->add_module(std::make_unique<geometry::TankGeometry>(p));
-  sim->add_module(std::make_unique<geometry::RotatingImpeller>(p));
+  geometry::add_geometry_modules(*sim, p);
   sim->start(restart);
   result = sim->run();
   return sim;
