@@ -38,6 +38,9 @@ add_library(demvof_core STATIC
   turbulence/wall_layout.cpp
   turbulence/cell_transport.cpp
   turbulence/realizability.cpp
+  turbulence/closure_k_epsilon.cpp
+  turbulence/closure_rsm.cpp
+  turbulence/closure_wale.cpp
   turbulence/turbulence_module.cpp
   io/hdf5_file.cpp
   io/checkpoint.cpp

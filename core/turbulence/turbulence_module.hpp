@@ -1,6 +1,7 @@
 #pragma once
 // Turbulence closures of the two-phase flow behind one module (docs/theory.md,
-// "Turbulence"):
+// "Turbulence"), one TurbulenceClosure each (closure.hpp, closure_NAME.cpp); the module
+// keeps what they share:
 //   laminar    no model (the module is not created);
 //   k_epsilon  standard k-epsilon (Launder & Spalding 1974), eddy viscosity;
 //   rsm        Reynolds-stress model: the six stresses R_ij = <u_i' u_j'> and epsilon,
@@ -24,6 +25,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -32,41 +34,10 @@
 #include "fluid/two_phase_flow.hpp"
 #include "solver/module.hpp"
 #include "turbulence/cell_transport.hpp"
+#include "turbulence/closure.hpp"
 #include "turbulence/wall_layout.hpp"
 
 namespace demvof {
-
-enum class TurbulenceModel { laminar, k_epsilon, rsm, wale };
-
-struct TurbulenceConstants {
-  double c_mu = 0.09, c_eps1 = 1.44, c_eps2 = 1.92, sigma_k = 1.0, sigma_eps = 1.3;  // k-epsilon
-  double c1 = 1.8, c2 = 0.6, c1_wall = 0.5, c2_wall = 0.3, c_s = 0.22, c_eps = 0.18;  // RSM
-  double c_w = 0.325;                                                                 // WALE
-  double kappa = 0.41, e_wall = 9.793, y_star_min = 11.06;                           // log law
-
-  /// Kinematic viscosity of the log-law wall shear, tau_w y_p / (rho U_t), for a wall
-  /// cell with k at y_p from the wall (never below nu): u* = C_mu^(1/4) k^(1/2),
-  /// y* = max(u* y_p / nu, 11.06), kappa u* y_p / ln(E y*).
-  double wall_viscosity(double k, double nu, double yp) const {
-    const double ustar = std::pow(c_mu, 0.25) * std::sqrt(std::max(k, 0.0));
-    const double ystar = std::max(ustar * yp / nu, y_star_min);
-    return std::max(nu, kappa * ustar * yp / std::log(e_wall * ystar));
-  }
-  /// Epsilon of a wall cell: the larger of the log layer's C_mu^(3/4) k^(3/2) / (kappa y_eff),
-  /// y_eff = max(y_p, 11.06 nu / u*), and the viscous sublayer's 2 nu k / y_p^2.
-  /// Why both: the scalable log-layer value alone falls as k^2 / nu once u* y_p / nu is
-  /// below 11 (k / epsilon = 11 kappa nu / (C_mu k), 300 s for k = 8e-6 m^2/s^2 in the
-  /// rotating tank), so weak turbulence in a wall cell never decays and any wall shear
-  /// amplifies it (the RSM's k grew from 1.5e-6 to 1e-5 there, and to 6 m^2/s^2 within
-  /// 0.06 s when the gas was made viscous); near a wall it is viscous dissipation,
-  /// epsilon -> 2 nu k / y^2, that kills it. The two meet at y* = (22.12 kappa / C_mu^(1/2))^(1/2) = 5.5.
-  double wall_epsilon(double k, double nu, double yp) const {
-    const double kk = std::max(k, 0.0);
-    const double ustar = std::pow(c_mu, 0.25) * std::sqrt(kk);
-    const double yeff = std::max(yp, y_star_min * nu / std::max(ustar, 1e-30));
-    return std::max(std::pow(c_mu, 0.75) * std::pow(kk, 1.5) / (kappa * yeff), 2.0 * nu * kk / (yp * yp));
-  }
-};
 
 class TurbulenceModule : public Module {
  public:
@@ -90,18 +61,13 @@ class TurbulenceModule : public Module {
   const WallLayout& walls() const { return walls_; }
 
   /// Limiter actions summed over the run.
-  struct LimiterCounts {
-    long k_floor = 0, epsilon_bound = 0, realizability = 0, viscosity_cap = 0;
-  };
+  using LimiterCounts = TurbulenceLimiterCounts;
   const LimiterCounts& limiter_totals() const { return totals_; }
 
  private:
   void mixture(const State& state);
   void velocity_gradient(const State& state);
   void wall_gradients(const State& state);
-  void advance_k_epsilon(State& state, double dt);
-  void advance_rsm(State& state, double dt);
-  void rsm_diffusivities(const Grid& g, const std::array<std::vector<double>*, 6>& R, const std::vector<double>& e);
   void update_viscosity(State& state);
   void publish(State& state);
   void check_limiters(const State& state);
@@ -110,7 +76,9 @@ class TurbulenceModule : public Module {
   TurbulenceConstants C_;
   FluidProperties props_;
   FluidBoundaries bc_;
-  bool wall_functions_, realizability_limiter_, cross_diffusion_;
+  std::unique_ptr<TurbulenceClosure> closure_;  // the model's own fields, transport and eddy viscosity
+  ClosureContext context();
+  bool wall_functions_;
   double u0_, l0_, max_viscosity_ratio_, warn_fraction_;
   WallLayout walls_;
   long fluid_cells_ = 0;
@@ -123,14 +91,8 @@ class TurbulenceModule : public Module {
   long impeller_wall_cells_ = 0;
   void mark_impeller_walls(const State& state);
   // work arrays (padded)
-  std::vector<double> rho_, nu_, nut_, k_tmp_, eps_tmp_;
+  std::vector<double> rho_, nu_, nut_;
   std::array<std::vector<double>, 9> grad_;  // du_i/dx_j at cell centres, index 3 i + j
-  std::array<std::vector<double>, 6> r_tmp_;
-  std::array<std::vector<double>, 3> gamma_;      // diffusivities along each face direction
-  std::array<std::vector<double>, 3> gamma_eps_;  // RSM: epsilon's
-  std::array<std::vector<double>, 3> cross_r_, cross_eps_;  // RSM: Daly & Harlow's off-diagonal diffusivities (xy, xz, yz)
-  std::array<std::vector<double>, 3> cross_grad_;           // and the transport's work fields for them
-  std::vector<double> production_;                // k-epsilon: P of the step
   LimiterCounts step_{}, totals_{};
   int substeps_ = 0;
   long warned_at_step_ = -1;

@@ -12,6 +12,8 @@ The cases (each a few seconds to a minute on 2 cores):
   sedimentation  cases/validation/sedimentation-re11.toml one sphere, Schiller-Naumann
   demo           cases/demo.toml to 0.2 s                 the demo tank starting up
   rotating-rsm   cases/validation/rotating-tank.toml      the RSM in a turning vessel, 0.3 s
+  rotating-keps  the same with k-epsilon
+  rotating-wale  the same with WALE
   stirred-tank   cases/stirred-tank/flat-baffled.toml     the paper's tank, 50,000 spheres, 0.03 s
 """
 import argparse
@@ -31,6 +33,11 @@ CASES = {
     "demo": ("cases/demo.toml", ["time.end=0.2", "output.interval=0.1", "output.checkpoint_interval=0.2"]),
     "rotating-rsm": ("cases/validation/rotating-tank.toml",
                      ['turbulence.model="rsm"', "time.end=0.3", "output.interval=0.3", "output.checkpoint_interval=0.3"]),
+    "rotating-keps": ("cases/validation/rotating-tank.toml",
+                      ['turbulence.model="k_epsilon"', "time.end=0.3", "output.interval=0.3",
+                       "output.checkpoint_interval=0.3"]),
+    "rotating-wale": ("cases/validation/rotating-tank.toml",
+                      ['turbulence.model="wale"', "time.end=0.3", "output.interval=0.3", "output.checkpoint_interval=0.3"]),
     "stirred-tank": ("cases/stirred-tank/flat-baffled.toml",
                      ["time.end=0.03", "output.interval=0.03", "output.checkpoint_interval=0.03", "catalyst.interval=0.03"]),
 }
