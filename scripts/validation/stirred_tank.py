@@ -347,7 +347,21 @@ def snapshots(name, args):
         sheet.paste(im.resize((w, h)), ((k % cols) * w, (k // cols) * h))
     fname = "stirred_tank_%s_startup.png" % name
     sheet.save(os.path.join(FIGURES, fname), optimize=True)
-    return fname, [t for t, _ in picks]
+    times = [t for t, _ in picks]
+    os.makedirs(os.path.join(DATA, name), exist_ok=True)
+    with open(os.path.join(DATA, name, "startup_times.json"), "w") as f:
+        json.dump(times, f)
+    return fname, times
+
+
+def stored_snapshots(name):
+    """The start-up figure made by an earlier --write, when the run's images are no longer
+    here (a run folder is not kept with the repository): its file and snapshot times."""
+    times_file = os.path.join(DATA, name, "startup_times.json")
+    if not (os.path.exists(times_file) and os.path.exists(os.path.join(FIGURES, "stirred_tank_%s_startup.png" % name))):
+        return None
+    with open(times_file) as f:
+        return "stirred_tank_%s_startup.png" % name, json.load(f)
 
 
 def write_docs(args):
@@ -385,7 +399,7 @@ def write_docs(args):
         lines.append("![%s](figures/%s)" % (fname[:-4].replace("_", " "), fname))
         lines.append("")
     for n in data:
-        made = snapshots(n, args)
+        made = snapshots(n, args) or stored_snapshots(n)
         if made:
             fname, times = made
             lines.append("Start-up of the %s tank, the in-situ free_surface pipeline (spheres coloured by their "
