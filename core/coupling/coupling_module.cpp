@@ -232,7 +232,6 @@ FluidParticleCoupling::FluidParticleCoupling(const CaseParameters& p, DemModule&
       basset_window_(p.real("coupling.basset_window")),
       previous_time_(std::numeric_limits<double>::quiet_NaN()),
       drag_(p.string("coupling.drag") == "none" ? nullptr : &coupling::find_drag_law(p.string("coupling.drag"))),
-      drag_on_(p.string("coupling.drag") != "none"),
       min_porosity_(p.real("coupling.min_porosity")),
       particle_cfl_(p.real("coupling.particle_cfl")),
       gravity_(p.vec3("physics.gravity")) {  // the DEM feels gravity whatever the fluid does
@@ -261,7 +260,7 @@ std::string FluidParticleCoupling::description() const {
   s << (two_way_ ? "two-way" : "one-way") << ", porosity " << kernel_.model->name;
   if (kernel_.model == &coupling::porosity::dual_grid)
     s << " (a = " << kernel_.a << (kernel_.smooth ? ", smooth shares" : ", equal shares") << ")";
-  s << ", eps >= " << min_porosity_ << "; forces: drag " << (drag_on_ ? std::string(drag_->name) : std::string("off"))
+  s << ", eps >= " << min_porosity_ << "; forces: drag " << (drag_ ? std::string(drag_->name) : std::string("off"))
     << " (implicit in the DEM)"
     << (pressure_gradient_ ? (pressure_relaxation_ ? ", pressure gradient (relaxed by the displaced added mass x "
                                                      + std::to_string(relaxation_margin_).substr(0, 4) + ")"
@@ -448,7 +447,7 @@ void FluidParticleCoupling::advance(State& state, double dt) {
       uf -= coupling::self_induced_velocity(self_induced_kernel_, si);
     }
     double beta = 0.0;
-    if (drag_on_) {
+    if (drag_) {
       const coupling::DragInput in{props_.rho(a), props_.mu(a), 2.0 * r,
                                    (uf - v).norm(), std::clamp(coupling::interpolate_cell(g, eps, x), min_porosity_, 1.0)};
       beta = coupling::drag_coefficient(*drag_, in);

@@ -97,7 +97,6 @@ class FluidParticleCoupling : public Module {
   double previous_time_;    // of the fluid velocity kept for du_f/dt (NaN: none yet)
   std::array<std::vector<double>, 3> velocity_cells_;  // cell-centred u_f components (velocity gradient)
   const coupling::DragLaw* drag_;  // nullptr: no drag
-  bool drag_on_;
   coupling::KernelOptions kernel_;
   double min_porosity_;
   double particle_cfl_;

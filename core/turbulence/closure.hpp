@@ -97,6 +97,11 @@ class TurbulenceClosure {
   virtual void publish(State&, const ClosureContext&) const {}
 };
 
+/// One closure each (closure_k_epsilon.cpp, closure_rsm.cpp, closure_wale.cpp).
+std::unique_ptr<TurbulenceClosure> make_k_epsilon_closure(const CaseParameters& p, const TurbulenceConstants& C);
+std::unique_ptr<TurbulenceClosure> make_rsm_closure(const CaseParameters& p, const TurbulenceConstants& C);
+std::unique_ptr<TurbulenceClosure> make_wale_closure(const TurbulenceConstants& C);
+
 /// The closure of turbulence.model (not laminar).
 std::unique_ptr<TurbulenceClosure> make_turbulence_closure(TurbulenceModel model, const CaseParameters& p,
                                                            const TurbulenceConstants& C);

@@ -52,10 +52,6 @@ const char* stress_name(int c) {
 
 }  // namespace turbulence
 
-std::unique_ptr<TurbulenceClosure> make_k_epsilon_closure(const CaseParameters& p, const TurbulenceConstants& C);
-std::unique_ptr<TurbulenceClosure> make_rsm_closure(const CaseParameters& p, const TurbulenceConstants& C);
-std::unique_ptr<TurbulenceClosure> make_wale_closure(const TurbulenceConstants& C);
-
 std::unique_ptr<TurbulenceClosure> make_turbulence_closure(TurbulenceModel model, const CaseParameters& p,
                                                            const TurbulenceConstants& C) {
   switch (model) {

@@ -18,7 +18,8 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DEFAULT_DIRS = ["core", "geometry", "catalyst", "app", "gui"]
-SCOPE_WORDS = re.compile(r"\b(namespace|class|struct|union|enum)\b")
+# a block that holds definitions: a namespace or a class body (an enum's braces hold none)
+SCOPE_HEAD = re.compile(r"^\s*(inline\s+)?(namespace|class|struct|union)\b")
 CONTROL_WORDS = re.compile(r"\b(if|for|while|switch|catch|do|else|try)\s*(\(|$)")
 
 
@@ -54,6 +55,20 @@ def strip(text):
     return re.sub(r"^[ \t]*#(?:[^\n]*\\\n)*[^\n]*", "", "".join(out), flags=re.M)
 
 
+def without_template_head(header):
+    """The header without its leading template parameter lists (whose default arguments
+    would read as an initialiser)."""
+    while True:
+        m = re.match(r"\s*template\s*<", header)
+        if not m:
+            return header
+        depth, k = 1, m.end()
+        while k < len(header) and depth:
+            depth += {"<": 1, ">": -1}.get(header[k], 0)
+            k += 1
+        header = header[k:]
+
+
 def function_name(header):
     """The qualified name before the parameter list of a definition's header, or None."""
     depth, end = 0, None
@@ -66,11 +81,8 @@ def function_name(header):
             depth -= 1
     if end is None:
         return None
-    m = re.search(r"([~\w:<>,\s]*?)(operator\s*\S+|~?\w+)\s*$", header[:end])
-    if not m:
-        return None
     qualified = re.search(r"((?:\w+(?:<[^<>]*>)?::)*(?:operator\s*\S+|~?\w+))\s*$", header[:end])
-    return qualified.group(1) if qualified else m.group(2)
+    return qualified.group(1) if qualified else None
 
 
 def functions(path):
@@ -87,14 +99,12 @@ def functions(path):
                 header = text[header_start:i]
                 flat = " ".join(header.split())
                 flat = re.sub(r"__attribute__\s*\(\((?:[^()]|\([^()]*\))*\)\)\s*", "", flat)
-                flat = re.sub(r"\[\[[^\]]*\]\]\s*", "", flat)
+                flat = without_template_head(re.sub(r"\[\[[^\]]*\]\]\s*", "", flat))
                 name = function_name(flat)
                 before = flat.rstrip()
                 in_init_list = re.search(r"\)\s*(const\s*)?(noexcept\s*)?:(?!:)", flat) is not None
-                if SCOPE_WORDS.search(flat) and "(" not in flat.split("{")[0].split(SCOPE_WORDS.search(flat).group(1))[0][-1:]:
-                    kind = "scope" if not re.search(r"=\s*$", before) else "other"
-                    if re.search(r"\benum\b", flat):
-                        kind = "other"
+                if SCOPE_HEAD.search(flat) and not re.search(r"=\s*$", before):
+                    kind = "scope"
                 elif name and not CONTROL_WORDS.search(flat) and not re.search(r"=\s*[^=]*$", flat.split("(")[0]) \
                         and not (in_init_list and re.search(r"\w$", before)):
                     kind = "function"

@@ -10,8 +10,6 @@
 // the fluid beside a moving bed to ten times the impeller tip speed.
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
-#include <string>
 
 #include "coupling/porosity/kernel_domain.hpp"
 #include "coupling/porosity_kernel.hpp"
@@ -19,11 +17,6 @@
 namespace demvof::coupling::porosity {
 
 namespace {
-
-void check_reach(const KernelOptions& o) {
-  if (!(o.a > 0.0 && std::isfinite(o.a)))
-    throw std::invalid_argument("dual_grid kernel: a must be positive, got " + std::to_string(o.a));
-}
 
 int visit_dual_grid(const Domain& D, const CellPoint& p, double rc, const KernelOptions& o, const void*,
                     ShareSink& emit) {
@@ -44,7 +37,7 @@ int visit_dual_grid(const Domain& D, const CellPoint& p, double rc, const Kernel
 extern const PorosityKernel dual_grid{
     .name = "dual_grid",
     .summary = "spread over the cells whose centres lie within a R (paper eq 16), equal or smooth shares",
-    .check = check_reach,
+    .check = [](const KernelOptions& o) { check_positive_reach("dual_grid", o); },
     .prepare = nullptr,
     .visit = visit_dual_grid,
     .spread_squared = [](const KernelOptions& o, double radius) { return o.a * o.a * radius * radius; }};

@@ -9,8 +9,6 @@
 // a support of less than one cell is widened to one cell, as for the smooth ball.
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
-#include <string>
 
 #include "coupling/porosity/kernel_domain.hpp"
 #include "coupling/porosity_kernel.hpp"
@@ -21,11 +19,6 @@ namespace {
 
 /// The support radius in sigmas.
 constexpr double kTruncation = 3.0;
-
-void check_reach(const KernelOptions& o) {
-  if (!(o.a > 0.0 && std::isfinite(o.a)))
-    throw std::invalid_argument("gaussian kernel: a must be positive, got " + std::to_string(o.a));
-}
 
 int visit_gaussian(const Domain& D, const CellPoint& p, double rc, const KernelOptions& o, const void*,
                    ShareSink& emit) {
@@ -46,7 +39,7 @@ extern const PorosityKernel gaussian{
     .name = "gaussian",
     .summary = "a Gaussian of sigma = a R / 3 over the cells within a R, shifted to zero there (Capecelatro & "
                "Desjardins 2013)",
-    .check = check_reach,
+    .check = [](const KernelOptions& o) { check_positive_reach("gaussian", o); },
     .prepare = nullptr,
     .visit = visit_gaussian,
     .spread_squared = nullptr};  // the self-induced correction is calibrated for uniform kernels

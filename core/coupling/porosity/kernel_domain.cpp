@@ -1,8 +1,16 @@
 #include "coupling/porosity/kernel_domain.hpp"
 
+#include <stdexcept>
+#include <string>
+
 #include "coupling/porosity_kernel.hpp"
 
 namespace demvof::coupling::porosity {
+
+void check_positive_reach(const char* kernel, const KernelOptions& o) {
+  if (!(o.a > 0.0 && std::isfinite(o.a)))
+    throw std::invalid_argument(std::string(kernel) + " kernel: a must be positive, got " + std::to_string(o.a));
+}
 
 CellPoint to_cell_units(const Domain& D, const double* x) {
   CellPoint p{};

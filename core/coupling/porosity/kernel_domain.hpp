@@ -9,7 +9,15 @@
 
 #include "grid/grid.hpp"
 
+namespace demvof::coupling {
+struct KernelOptions;
+}
+
 namespace demvof::coupling::porosity {
+
+/// Throws std::invalid_argument naming `kernel` unless the reach a of the options is
+/// positive and finite (the kernels that spread over a ball of a R).
+void check_positive_reach(const char* kernel, const KernelOptions& o);
 
 // floor/ceil to an integer cell index. The positions were checked finite; the clamp only
 // keeps a far-away point from overflowing the conversion.
