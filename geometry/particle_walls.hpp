@@ -17,6 +17,10 @@ struct ParticleWallOptions {
   double vessel_omega = 0.0;    ///< a turning vessel's wall speed, rad/s
 };
 
+/// The ring about the vertical axis through `axis` that holds the mesh's surface at any
+/// angle of a turn about it (Wall::ring).
+dem::SurfaceRing surface_ring(const Mesh& mesh, const Vec3& axis);
+
 std::vector<dem::Wall> tank_particle_walls(const TankParts& parts, const ParticleWallOptions& o);
 
 }  // namespace demvof::geometry

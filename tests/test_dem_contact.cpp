@@ -38,6 +38,31 @@ EngineSettings settings(double e, double mu, double mu_r, RollingModel rm = Roll
   return s;
 }
 
+/// The five walls of an open box 0.03 m square (no lid).
+void add_open_box(Engine& eng) {
+  for (int a = 0; a < 3; ++a) {
+    Wall lo, hi;
+    lo.point = Vec3::Zero(), lo.normal = Vec3::Unit(a);
+    hi.point = Vec3(0.03, 0.03, 0.06), hi.normal = -Vec3::Unit(a);
+    eng.add_wall(lo);
+    if (a < 2) eng.add_wall(hi);
+  }
+}
+
+/// 1500 spheres thrown down into the open box at 0.5 m/s and run for 1500 steps of a
+/// tenth of the Rayleigh time; returns that step.
+double pour_into_open_box(Engine& eng) {
+  RandomFillSpec fill;
+  fill.radius = kR, fill.lower = Vec3::Constant(1.05 * kR), fill.upper = Vec3(0.03 - 1.05 * kR, 0.03 - 1.05 * kR, 0.03);
+  fill.count = 1500, fill.seed = 11;
+  const auto x = random_fill_positions(fill);
+  for (std::size_t i = 0; i < x.size(); ++i) eng.add(x[i], kR, static_cast<double>(i), 0, Vec3(0, 0, -0.5));
+  const double dt = 0.1 * eng.rayleigh_time();
+  eng.prepare(dt);
+  eng.run(1500, dt);
+  return dt;
+}
+
 Wall floor_wall() {
   Wall w;
   w.point = Vec3::Zero();
@@ -970,28 +995,11 @@ TEST(DemNeighbors, ARunRestartedFromACheckpointKeepsItsBoundAndItsBits) {
   // A restart reads the list from the checkpoint instead of building it: the bound of
   // the fused kicks must count the list's partners there too (K = 0 would let a drift
   // leave half the skin unnoticed), and the run must go on as the uninterrupted one.
-  const auto make = [](Engine& eng) {
-    const double L = 0.03;
-    for (int a = 0; a < 3; ++a) {
-      Wall lo, hi;
-      lo.point = Vec3::Zero(), lo.normal = Vec3::Unit(a);
-      hi.point = Vec3(L, L, 0.06), hi.normal = -Vec3::Unit(a);
-      eng.add_wall(lo);
-      if (a < 2) eng.add_wall(hi);
-    }
-  };
   EngineSettings s = settings(0.5, 0.5, 0.05);
   s.gravity = Vec3(0, 0, -9.81);
   Engine a(s), b(s);
-  make(a), make(b);
-  RandomFillSpec fill;
-  fill.radius = kR, fill.lower = Vec3::Constant(1.05 * kR), fill.upper = Vec3(0.03 - 1.05 * kR, 0.03 - 1.05 * kR, 0.03);
-  fill.count = 1500, fill.seed = 11;
-  const auto x = random_fill_positions(fill);
-  for (std::size_t i = 0; i < x.size(); ++i) a.add(x[i], kR, static_cast<double>(i), 0, Vec3(0, 0, -0.5));
-  const double dt = 0.1 * a.rayleigh_time();
-  a.prepare(dt);
-  a.run(1500, dt);
+  add_open_box(a), add_open_box(b);
+  const double dt = pour_into_open_box(a);
   b.deserialize(a.serialize());
   a.run(1, dt), b.run(1, dt);  // (the walls' candidates are found again in the force loop)
   EXPECT_GT(a.contacts_bound(), 6u);
@@ -1003,6 +1011,33 @@ TEST(DemNeighbors, ARunRestartedFromACheckpointKeepsItsBoundAndItsBits) {
   std::size_t differ = 0;
   for (std::size_t k = 0; k < sa.size(); ++k) differ += std::memcmp(&sa[k], &sb[k], sizeof(double)) != 0;
   EXPECT_EQ(differ, 0u);
+}
+
+TEST(DemNeighbors, ARestartWithAnotherSkinBuildsItsListAndKeepsEveryContact) {
+  // particles.skin changed between the parts of a run: the restarted engine builds its
+  // list with its own skin, carrying every contact's springs over, so that its forces are
+  // the uninterrupted run's up to the order of the sums.
+  EngineSettings s = settings(0.5, 0.5, 0.05);
+  s.gravity = Vec3(0, 0, -9.81);
+  EngineSettings wide = s;
+  wide.skin = 2.0 * kR;  // four times the default quarter diameter
+  Engine a(s), b(wide);
+  add_open_box(a), add_open_box(b);
+  const double dt = pour_into_open_box(a);
+  const std::size_t pairs = a.neighbor_pairs();
+  b.deserialize(a.serialize());
+  EXPECT_GT(b.neighbor_pairs(), 3 * pairs);  // (3 mm around a sphere instead of 2.5)
+  for (int n = 0; n < 20; ++n) a.step(dt), b.step(dt);
+  EXPECT_GT(a.stats().contacts, 300);
+  EXPECT_EQ(b.stats().contacts, a.stats().contacts);
+  double worst = 0.0, scale = 0.0;
+  for (std::size_t k = 0; k < a.particles().v.size(); ++k) {
+    worst = std::max(worst, std::abs(a.particles().v[k] - b.particles().v[k]));
+    scale = std::max(scale, std::abs(a.particles().v[k]));
+  }
+  std::printf("%zu listed pairs, %zu with the wide skin; largest velocity difference %.2e of %.2e m/s\n", pairs,
+              b.neighbor_pairs(), worst, scale);
+  EXPECT_LT(worst, 1e-9 * scale);  // rounding, not a lost spring
 }
 
 TEST(DemNeighbors, ASphereMovedBetweenStepsIsInTheNextForceLoop) {

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <numbers>
 
 #include "dem/dem_engine.hpp"
@@ -64,6 +65,20 @@ double box_distance(const Vec3& x, const Vec3& lo, const Vec3& hi) {
     inside = std::max(inside, std::max(lo[d] - x[d], x[d] - hi[d]));
   }
   return out.norm() > 0.0 ? out.norm() : inside;
+}
+
+/// The particle walls of the paper's flat-bottomed baffled tank (Table 1) with its PBT at
+/// 400 rpm: floor, vessel, baffles, impeller, shaft; `parts` and `o` as built.
+std::vector<dem::Wall> paper_tank_walls(geometry::TankParts& parts, geometry::ParticleWallOptions& o) {
+  parts.has_baffles = parts.has_impeller = parts.has_shaft = true;
+  parts.interior = geometry::make_vessel_interior(parts.vessel);
+  parts.baffle_mesh = geometry::make_baffles(parts.baffles, parts.vessel);
+  parts.impeller_mesh = geometry::make_impeller(parts.impeller, parts.vessel);
+  parts.shaft_mesh = geometry::make_shaft(parts.impeller, parts.vessel);
+  o.spacing = 0.5 * kR;
+  o.band = 2.0 * kR;
+  o.impeller_omega = 400.0 / 60.0 * 2.0 * std::numbers::pi;
+  return geometry::tank_particle_walls(parts, o);
 }
 
 // Drop a sphere at 1 m/s onto the floor; the rebound speed over the impact speed.
@@ -210,16 +225,8 @@ TEST(ParticleWalls, PaperTankImpellerStirsTheParticlesAndNoneEntersASolid) {
   // The paper's flat-bottomed baffled tank (Table 1) with its PBT at 400 rpm, dry:
   // spheres of Table 3 fill a layer above the impeller and fall through it for 0.25 s.
   geometry::TankParts parts;
-  parts.has_baffles = parts.has_impeller = parts.has_shaft = true;
-  parts.interior = geometry::make_vessel_interior(parts.vessel);
-  parts.baffle_mesh = geometry::make_baffles(parts.baffles, parts.vessel);
-  parts.impeller_mesh = geometry::make_impeller(parts.impeller, parts.vessel);
-  parts.shaft_mesh = geometry::make_shaft(parts.impeller, parts.vessel);
   geometry::ParticleWallOptions o;
-  o.spacing = 0.5 * kR;
-  o.band = 2.0 * kR;
-  o.impeller_omega = 400.0 / 60.0 * 2.0 * std::numbers::pi;
-  const auto walls = geometry::tank_particle_walls(parts, o);
+  const auto walls = paper_tank_walls(parts, o);
   ASSERT_EQ(walls.size(), 5u);  // floor, vessel, baffles, impeller, shaft
 
   dem::EngineSettings s = settings(0.5, 0.5);
@@ -279,4 +286,95 @@ TEST(ParticleWalls, PaperTankImpellerStirsTheParticlesAndNoneEntersASolid) {
   // every wall's moment is about the axis, gravity has none and contacts between spheres
   // cancel: the walls' summed impulse moment is the particles' angular momentum
   EXPECT_NEAR(-all_walls, L, 0.01 * L);
+}
+
+TEST(ParticleWalls, TheRingOfATurningSurfaceBoundsItsDistanceAtEveryAngle) {
+  // a box beside the axis: its ring is r in [0.01, hypot(0.03, 0.005)], z in [0.02, 0.04]
+  const Vec3 lo(0.01, -0.005, 0.02), hi(0.03, 0.005, 0.04);
+  const auto ring = geometry::surface_ring(box_mesh(lo, hi), Vec3::Zero());
+  EXPECT_NEAR(ring.r_min, 0.01, 1e-15);
+  EXPECT_NEAR(ring.r_max, std::hypot(0.03, 0.005), 1e-15);
+  EXPECT_EQ(ring.z_lo, 0.02);
+  EXPECT_EQ(ring.z_hi, 0.04);
+  // the ring's gap never exceeds the distance to the box turned to any angle, and is
+  // that distance where the box's nearest point faces the axis
+  unsigned seed = 12345u;
+  const auto uniform = [&seed](double a, double b) {
+    seed = seed * 1664525u + 1013904223u;
+    return a + (b - a) * static_cast<double>(seed >> 8) / 16777216.0;
+  };
+  double tightest = 1e300;
+  for (int n = 0; n < 2000; ++n) {
+    const Vec3 x(uniform(-0.05, 0.05), uniform(-0.05, 0.05), uniform(0.0, 0.06));
+    const double gap = ring.gap(Vec3::Zero(), x);
+    for (int a = 0; a < 64; ++a) {
+      const double t = 2.0 * std::numbers::pi * a / 64.0, c = std::cos(t), s = std::sin(t);
+      const Vec3 in_box_frame(c * x[0] + s * x[1], -s * x[0] + c * x[1], x[2]);
+      const double d = box_distance(in_box_frame, lo, hi);
+      if (d <= 0.0) continue;
+      EXPECT_LE(gap, d + 1e-15);
+      tightest = std::min(tightest, d - gap);
+    }
+  }
+  EXPECT_LT(tightest, 1e-4);
+  EXPECT_NEAR(ring.gap(Vec3::Zero(), Vec3(0.0, 0.004, 0.03)), 0.006, 1e-15);  // inside the hole
+  EXPECT_NEAR(ring.gap(Vec3::Zero(), Vec3(0.0, 0.02, 0.05)), 0.01, 1e-15);    // above
+}
+
+TEST(ParticleWalls, ScreeningTheTurningImpellerByItsRingChangesNoContact) {
+  // The paper's baffled tank with its PBT at 400 rpm, dry, spheres about the blades: the
+  // same run with every sphere checked against the impeller, the shaft and the baffles
+  // every step, and with those screened by their rings at each list build.
+  geometry::TankParts parts;
+  geometry::ParticleWallOptions o;
+  const auto ringed = paper_tank_walls(parts, o);
+  auto unscreened = ringed;
+  int rings = 0;
+  for (auto& w : unscreened)
+    if (w.kind == dem::Wall::Kind::distance_field) rings += w.ring.bounded() ? 1 : 0, w.ring = dem::SurfaceRing{};
+  ASSERT_EQ(rings, 3);  // baffles, impeller, shaft
+
+  dem::EngineSettings s = settings(0.5, 0.5);
+  s.particle = {2500.0, 1e6, 0.25};
+  s.particle_particle.rolling_friction = s.particle_wall.rolling_friction = 0.01;
+  s.rolling_model = dem::RollingModel::cdt;
+  s.gravity = Vec3(0, 0, -9.81);
+  dem::RandomFillSpec fill;
+  fill.lower = Vec3(-0.09, -0.09, 0.04);
+  fill.upper = Vec3(0.09, 0.09, 0.09);
+  fill.radius = kR;
+  fill.count = 4000;
+  const auto x = dem::random_fill_positions(fill);
+  const auto make = [&](const std::vector<dem::Wall>& walls) {
+    auto eng = std::make_unique<dem::Engine>(s);
+    for (const auto& w : walls) eng->add_wall(w);
+    for (const auto& c : x)
+      if (eng->clear_of_walls(c, 1.01 * kR)) eng->add(c, kR, 0, 0);
+    return eng;
+  };
+  auto a = make(ringed), b = make(unscreened);
+  ASSERT_EQ(a->particles().size(), b->particles().size());
+  ASSERT_GT(a->particles().size(), 2000u);
+  const double dt = dem::Engine::kDefaultRayleighFraction * a->rayleigh_time();
+  a->prepare(dt);
+  b->prepare(dt);
+  long contacts = 0;
+  double checked_a = 0.0, checked_b = 0.0;
+  for (int n = 0; n < 3000; ++n) {
+    a->step(dt);
+    b->step(dt);
+    contacts += a->stats().wall_contacts;
+    checked_a += static_cast<double>(a->wall_candidate_pairs());
+    checked_b += static_cast<double>(b->wall_candidate_pairs());
+    ASSERT_EQ(a->stats().wall_contacts, b->stats().wall_contacts) << "step " << n;
+  }
+  for (std::size_t k = 0; k < a->particles().x.size(); ++k) {
+    ASSERT_EQ(a->particles().x[k], b->particles().x[k]);
+    ASSERT_EQ(a->particles().v[k], b->particles().v[k]);
+  }
+  for (std::size_t w = 0; w < ringed.size(); ++w) EXPECT_EQ(a->wall_loads()[w].torque[2], b->wall_loads()[w].torque[2]);
+  std::printf("wall contacts %ld over 3000 steps; sphere-wall pairs checked a step: %.0f screened, %.0f not\n", contacts,
+              checked_a / 3000.0, checked_b / 3000.0);
+  EXPECT_GT(contacts, 3000);             // the blades, the shaft and the baffles are touched
+  EXPECT_LT(checked_a, 0.5 * checked_b);  // and most spheres are far from them
 }

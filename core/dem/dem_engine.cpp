@@ -275,7 +275,10 @@ void Engine::find_wall_candidates() {
   // at this build (NeighborList::moved_beyond_half_skin), and the gap to a plane or to the
   // vessel cylinder changes at most by the distance moved: a wall farther than
   // r + skin/2 now cannot be touched before then. Such a wall is skipped in the force
-  // loop; the turning distance fields and the head (cut off at its join, so the gap
+  // loop. A distance field is screened by the ring that holds its surface at any angle
+  // (Wall::ring): its sampled distance, trilinear between exact nodes of a 1-Lipschitz
+  // distance, is at most sqrt(3) spacings below the exact one, which is at least the
+  // ring's gap. A field without a ring and the head (cut off at its join, so the gap
   // jumps there) are checked for every sphere and step.
   sync_wall_springs();  // by the rows about to be replaced
   const std::size_t n = p_.size(), nw = walls_.size();
@@ -308,17 +311,21 @@ void Engine::find_wall_candidates() {
   }
   std::uint32_t always = 0;
   std::vector<std::size_t> screened;
+  std::vector<double> field_slack(nw, 0.0);  // a field's sampling error bound, m
   for (std::size_t w = 0; w < nw; ++w) {
     const Wall& wl = walls_[w];
     const bool plane = wl.kind == Wall::Kind::plane, cylinder = wl.kind == Wall::Kind::cylinder;
+    const bool ring = wl.kind == Wall::Kind::distance_field && wl.ring.bounded();
     // a wrap through a periodic side moves the sphere a period: only a gap that does not
     // change along the periodic axes (a plane's normal across them, the cylinder's axis
-    // along them) may be screened
+    // along them) may be screened; a ring's changes along every axis
     bool across_periodic = false;
     for (int a = 0; a < 3; ++a)
-      if (s_.periodic.on[a] && (plane ? wl.normal[a] != 0.0 : a != 2)) across_periodic = true;
-    if ((plane || cylinder) && !across_periodic) screened.push_back(w);
+      if (s_.periodic.on[a] && (plane ? wl.normal[a] != 0.0 : (ring || a != 2))) across_periodic = true;
+    if ((plane || cylinder || ring) && !across_periodic) screened.push_back(w);
     else always |= 1u << w;
+    // (and the stored values' float rounding, far below a thousandth of a spacing)
+    if (ring) field_slack[w] = (std::sqrt(3.0) + 1e-3) * wl.field->spacing();
   }
   const double margin = 0.5 * skin_ * (1.0 + 1e-9);  // and the rounding of the two gaps
   const long nl = static_cast<long>(n);
@@ -332,6 +339,8 @@ void Engine::find_wall_candidates() {
       double gap;
       if (wl.kind == Wall::Kind::plane) {
         gap = (x - wl.point).dot(wl.normal);
+      } else if (wl.kind == Wall::Kind::distance_field) {
+        gap = wl.ring.gap(wl.point, x) - field_slack[w];
       } else {  // the whole cylinder's gap, its lower cut-off z_min ignored
         const double dx = x[0] - wl.point[0], dy = x[1] - wl.point[1];
         gap = wl.radius - std::sqrt(dx * dx + dy * dy);
@@ -676,6 +685,9 @@ void Engine::deserialize(const std::vector<double>& d) {
   read_block(CheckpointLayoutMismatch::Block::self_induced, p_.self_induced_stride, p_.self_induced,
              "self-induced-velocity state", "coupling.self_induced_correction differs");
   skin_ = d.at(k++);
+  // a case that asks for another skin than the run that wrote the checkpoint gets it: the
+  // list is built again (the contacts are the same; the sums' order may differ)
+  const bool new_skin = s_.skin > 0.0 && s_.skin != skin_;
   rebuilds_since_reorder_ = static_cast<long>(d.at(k++));
   near_springs_live_ = false;  // the list's history comes from the checkpoint
   list_.deserialize(std::vector<double>(d.begin() + static_cast<long>(k), d.end()), n);
@@ -691,6 +703,10 @@ void Engine::deserialize(const std::vector<double>& d) {
     for (std::size_t w = 0; w < nw; ++w)
       for (int q = 0; q < kHistory; ++q)
         if (wall_history_[w][kHistory * i + q] != 0.0) wall_mask_[i] |= static_cast<std::uint16_t>(1u << w);
+  if (new_skin) {
+    skin_ = s_.skin;
+    rebuild();
+  }
   prepared_ = true;
   forecast_.valid = false;  // a first kick before the force loop, which checks the skin
   skin_drift_ = std::numeric_limits<double>::infinity();

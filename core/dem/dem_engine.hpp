@@ -136,6 +136,9 @@ class Engine {
   long neighbor_builds() const { return list_.builds(); }
   /// Pairs in the neighbour list (each once).
   std::size_t neighbor_pairs() const { return list_.entries(); }
+  /// Sphere-wall pairs the force loop checks until the next build (the screened walls'
+  /// candidates and every sphere for an unscreened one).
+  std::size_t wall_candidate_pairs() const { return wall_row_start_.empty() ? 0 : wall_row_start_.back(); }
   /// Per sphere, its contacts (spheres and walls) at the last force evaluation, from the
   /// list's flags and the walls' (counted when asked for, not in the force loop).
   std::vector<double> contact_counts() const;

@@ -108,7 +108,8 @@ void register_particle_keys(Schema& s) {
          .min = 0.0,
          .max = dem::Engine::kMaxRayleighFraction, .min_exclusive = true});
   s.add({.key = "particles.skin", .type = ValueType::real,
-         .description = "Neighbour-list skin as a fraction of the diameter", .default_value = Value{0.25},
+         .description = "Neighbour-list skin as a fraction of the diameter (a restart with another builds its list anew)",
+         .default_value = Value{0.25},
          .min = 0.0, .max = 2.0, .min_exclusive = true});
   s.add({.key = "particles.reorder_every", .type = ValueType::integer,
          .description = "Neighbour-list rebuilds between reorderings of the particles by cell",

@@ -113,21 +113,34 @@ void NeighborList::build(const ParticleArrays& p, double skin, const std::vector
   // laid out one after the other. (Counting first and finding again to fill tested each
   // pair's distance twice: a third of a build.)
   std::vector<std::size_t> count(np + 1, 0);
+  // The spheres' positions and radii in cell order: a neighbour cell's candidates are
+  // read as one run of memory, not gathered slot by slot.
+  std::vector<double> xs(3 * np), rs(np);
+#pragma omp parallel for schedule(static) if (np >= static_cast<std::size_t>(kParallelParticles))
+  for (std::size_t s = 0; s < np; ++s) {
+    const std::size_t j = grid.sorted[s];
+    xs[3 * s] = p.x[3 * j], xs[3 * s + 1] = p.x[3 * j + 1], xs[3 * s + 2] = p.x[3 * j + 2];
+    rs[s] = p.radius[j];
+  }
+  const bool periodic = box_.any();
   auto visit = [&](std::size_t i, auto&& emit) {
     const long ci = grid.cell_of[i];
-    long xs[3], ys[3], zs[3];
-    const int nx = grid.neighbours(0, ci % grid.n[0], xs), ny = grid.neighbours(1, (ci / grid.n[0]) % grid.n[1], ys),
-              nz = grid.neighbours(2, ci / (grid.n[0] * grid.n[1]), zs);
+    long cx[3], cy[3], cz[3];
+    const int nx = grid.neighbours(0, ci % grid.n[0], cx), ny = grid.neighbours(1, (ci / grid.n[0]) % grid.n[1], cy),
+              nz = grid.neighbours(2, ci / (grid.n[0] * grid.n[1]), cz);
+    const double xi = p.x[3 * i], yi = p.x[3 * i + 1], zi = p.x[3 * i + 2], ri = p.radius[i];
     for (int a = 0; a < nz; ++a)
       for (int b = 0; b < ny; ++b)
         for (int e = 0; e < nx; ++e) {
-          const auto c = static_cast<std::size_t>(xs[e] + grid.n[0] * (ys[b] + grid.n[1] * zs[a]));
-          for (std::size_t s = grid.start[c]; s < grid.start[c + 1]; ++s) {
+          const auto c = static_cast<std::size_t>(cx[e] + grid.n[0] * (cy[b] + grid.n[1] * cz[a]));
+          // a cell's spheres rise with their slot: from the top down to the first one not
+          // above i (half list: the lower slot owns the pair)
+          for (std::size_t s = grid.start[c + 1]; s-- > grid.start[c];) {
             const std::size_t j = grid.sorted[s];
-            if (j <= i) continue;  // half list: the lower slot owns the pair
-            double r[3] = {p.x[3 * i] - p.x[3 * j], p.x[3 * i + 1] - p.x[3 * j + 1], p.x[3 * i + 2] - p.x[3 * j + 2]};
-            box_.nearest_image(r);
-            const double cut = p.radius[i] + p.radius[j] + skin;
+            if (j <= i) break;
+            double r[3] = {xi - xs[3 * s], yi - xs[3 * s + 1], zi - xs[3 * s + 2]};
+            if (periodic) box_.nearest_image(r);
+            const double cut = ri + rs[s] + skin;
             if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < cut * cut) emit(j);
           }
         }

@@ -14,6 +14,20 @@
 
 namespace demvof::dem {
 
+/// A ring about a vertical axis, r_min <= r <= r_max and z_lo <= z <= z_hi, that holds a
+/// surface at every angle of its turn about that axis. The distance to the ring bounds
+/// the distance to the surface from below, whatever the angle: the force loop skips a
+/// distance-field wall for the spheres it cannot reach before the next list build.
+struct SurfaceRing {
+  double r_min = 0.0, r_max = 1e300, z_lo = -1e300, z_hi = 1e300;
+  bool bounded() const { return r_max < 1e299 && z_lo > -1e299 && z_hi < 1e299; }
+  /// A lower bound of the distance from x to the surface (<= 0 within the ring).
+  double gap(const Vec3& axis, const Vec3& x) const {
+    const double dx = x[0] - axis[0], dy = x[1] - axis[1], r = std::sqrt(dx * dx + dy * dy);
+    return std::max({r_min - r, r - r_max, z_lo - x[2], x[2] - z_hi});
+  }
+};
+
 struct Wall {
   enum class Kind { plane, cylinder, elliptical_head, distance_field } kind = Kind::plane;
   /// plane: a point on it; cylinder and distance field: a point on the (rotation) axis;
@@ -27,6 +41,9 @@ struct Wall {
   double omega = 0.0;            ///< cylinder or distance field: angular velocity about +z (rad/s)
   /// distance field: the surface at rotation angle 0 (positive outside the solid)
   std::shared_ptr<const DistanceField> field;
+  /// distance field: a ring about the axis through `point` that holds its surface
+  /// (unbounded: every sphere is checked every step)
+  SurfaceRing ring;
   /// distance field: cos and sin of the current rotation angle omega t (set_time)
   double cos_angle = 1.0, sin_angle = 0.0;
   const char* name = "wall";
