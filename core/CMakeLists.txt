@@ -29,6 +29,7 @@ add_library(demvof_core STATIC
   fluid/prescribed_porosity.cpp
   fluid/fluid_diagnostics.cpp
   fluid/two_phase_flow.cpp
+  fluid/sealed_cells.cpp
   coupling/drag_law_registry.cpp
   coupling/porosity_kernel.cpp
   coupling/porosity_kernel_registry.cpp

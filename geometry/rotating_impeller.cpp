@@ -18,6 +18,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 RotatingImpeller::RotatingImpeller(const CaseParameters& p) : params_(p) {
   omega_ = signed_speed(p, "geometry.speed");
+  cfl_ = p.real("fluid.cfl");
   rho_l_ = p.real("fluid.liquid_density");
   rho_g_ = p.real("fluid.gas_density");
   mu_l_ = p.real("fluid.liquid_viscosity");
@@ -347,6 +348,16 @@ void RotatingImpeller::restore_scalars(const CheckpointScalars& scalars) {
     if (name == "impeller_last_dt") last_dt_ = v;
     if (name == "impeller_has_torque") has_torque_ = v > 0.5;
   }
+}
+
+TimeStepBound RotatingImpeller::time_step_bound(const State& /*state*/) const {
+  TimeStepBound b;
+  const double tip = std::abs(omega_) * 0.5 * parts_.impeller.diameter;
+  if (tip > 0.0 && h_ > 0.0) {
+    b.target = cfl_ * h_ / tip;
+    b.reason = "impeller tip CFL";
+  }
+  return b;
 }
 
 void RotatingImpeller::diagnostics(const State& state, Diagnostics& out) const {

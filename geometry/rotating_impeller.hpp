@@ -29,6 +29,9 @@ class RotatingImpeller : public Module {
   void initialize(State& /*state*/) override {}
   void advance(State& /*state*/, double /*dt*/) override {}
   void diagnostics(const State& state, Diagnostics& out) const override;
+  /// The blade tips cross at most fluid.cfl cells a step: from rest the fluid's own bound
+  /// (gravity alone) let a first step of 0.013 s turn the blades 6 cells at 4 mm.
+  TimeStepBound time_step_bound(const State& state) const override;
   CheckpointScalars checkpoint_scalars() const override;
   void restore_scalars(const CheckpointScalars& scalars) override;
 
@@ -93,6 +96,7 @@ class RotatingImpeller : public Module {
   CaseParameters params_;
   TankParts parts_;
   double omega_ = 0.0;  // rad/s, positive anticlockwise seen from above
+  double cfl_ = 0.5;    // fluid.cfl: the cells a blade tip may cross in a step
   Vec3 axis_ = Vec3::Zero();
   double rho_l_ = 1000.0, rho_g_ = 1.0, mu_l_ = 1e-3, mu_g_ = 1e-5;
   bool has_shaft_ = true;

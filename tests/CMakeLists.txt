@@ -29,6 +29,7 @@ add_executable(demvof_tests
   test_particle_walls.cpp
   test_landing_step.cpp
   test_impeller_near_faces.cpp
+  test_blade_porosity.cpp
   test_stirred_tank_full.cpp
 )
 target_link_libraries(demvof_tests PRIVATE demvof_core demvof_geometry GTest::gtest_main demvof_warnings)

@@ -18,13 +18,21 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // boundary faces follow from the boundary condition), every face of a periodic axis.
 inline int first_face(const Grid& g, int c) { return g.boundary(c) == BoundaryKind::periodic ? 0 : 1; }
 
-// div(eps_f u) of cell c (eps_f the mean of the two cells' porosity, or 1 without one)
-inline double cell_divergence(const Grid& g, const double* const u[3], const double* eps, long c) {
+// div(eps_f u) of cell c: eps_f the mean of the face's two cells, or 1 on the faces that
+// `whole` marks (a turning blade's, see TwoPhaseFlow::advance); eps null: div u.
+inline double cell_divergence(const Grid& g, const double* const u[3], const double* eps, long c,
+                              const std::array<const double*, 3>& whole) {
   double div = 0.0;
   for (int d = 0; d < 3; ++d) {
     const long sd = g.stride(d);
-    div += eps ? 0.5 * (eps[c] + eps[c + sd]) * u[d][c + sd] - 0.5 * (eps[c - sd] + eps[c]) * u[d][c]
-               : u[d][c + sd] - u[d][c];
+    if (!eps) {
+      div += u[d][c + sd] - u[d][c];
+      continue;
+    }
+    const double* w = whole[static_cast<std::size_t>(d)];
+    const double e_hi = w && w[c + sd] > 0.5 ? 1.0 : 0.5 * (eps[c] + eps[c + sd]);
+    const double e_lo = w && w[c] > 0.5 ? 1.0 : 0.5 * (eps[c - sd] + eps[c]);
+    div += e_hi * u[d][c + sd] - e_lo * u[d][c];
   }
   return div / g.h();
 }
@@ -595,7 +603,7 @@ void TwoPhaseFlow::project(State& state, double dt) {
       for (int j = 0; j < g.ny(); ++j)
         for (int i = 0; i < g.nx(); ++i) {
           const long c = g.index(i, j, k);
-          double div = cell_divergence(g, u, porous ? eo : nullptr, c);
+          double div = cell_divergence(g, u, porous ? eo : nullptr, c, whole_faces_);
           if (porous) div += (e[c] - eo[c]) * idt;
           rhs[c] = -div * idt;
           umax = std::max({umax, std::abs(u[0][c]), std::abs(u[1][c]), std::abs(u[2][c])});
@@ -631,9 +639,22 @@ void TwoPhaseFlow::project(State& state, double dt) {
   last_divergence_ = max_divergence(state, dt);
 }
 
+ClosedFaces TwoPhaseFlow::closed_faces(const State& state) const {
+  ClosedFaces f;
+  const bool blades = state.fields.has(impeller_face_name(0));
+  for (int d = 0; d < 3; ++d) {
+    f.open[d] = state.fields.get(open_fraction_name(d)).data();
+    if (blades) f.blade[d] = state.fields.get(impeller_face_name(d)).data();
+  }
+  return f;
+}
+
 double TwoPhaseFlow::max_divergence(const State& state, double dt) const {
-  // |div(eps_f u) + d(eps)/dt| of the projected velocity, 1/s
+  // |div(eps_f u) + d(eps)/dt| of the projected velocity, 1/s, over the cells the
+  // projection reaches (a sealed cell's eps may change where no fluid moves: the
+  // particles' kernel reaches across the vessel's wall)
   const Grid& g = state.grid;
+  const ClosedFaces closed = closed_faces(state);
   const bool porous = porous_;
   const double* e = state.fields.get("porosity").data();
   const double* eo = eps_old_.data();
@@ -644,7 +665,9 @@ double TwoPhaseFlow::max_divergence(const State& state, double dt) const {
     for (int j = 0; j < g.ny(); ++j)
       for (int i = 0; i < g.nx(); ++i) {
         const long c = g.index(i, j, k);
-        double div = cell_divergence(g, u, porous ? eo : nullptr, c);
+        bool by_blade = false;
+        if (cell_sealed(g, closed, c, by_blade)) continue;
+        double div = cell_divergence(g, u, porous ? eo : nullptr, c, whole_faces_);
         if (porous) div += (e[c] - eo[c]) / dt;
         m = std::max(m, std::abs(div));
       }
@@ -682,6 +705,18 @@ void TwoPhaseFlow::advance(State& state, double dt) {
     for (auto& force : state.velocity_forcing) force(state, dt);
     bc_.fill_velocity_ghosts(g, {&state.fields.get("u_x"), &state.fields.get("u_y"), &state.fields.get("u_z")}, true);
   }
+  // A turning blade's faces carry its rigid motion, whose fluxes close over a cell the
+  // blade seals only at one porosity on all its faces: they count whole (eps_f = 1) in
+  // the projection and the VOF alike, and the cells it seals keep their eps of the step's
+  // start (hold_porosity_in_blade_cells), so that their liquid is neither squeezed nor
+  // thinned. The projection does not reach those cells; nothing else could keep them.
+  whole_faces_ = {nullptr, nullptr, nullptr};
+  if (porous_ && state.fields.has(impeller_face_name(0))) {
+    for (int d = 0; d < 3; ++d) whole_faces_[static_cast<std::size_t>(d)] = state.fields.get(impeller_face_name(d)).data();
+    blade_held_cells_ = hold_porosity_in_blade_cells(g, closed_faces(state), eps_old_, eps);
+    g.fill_ghosts(eps);
+  }
+  vof_.set_whole_faces(whole_faces_);
   project(state, dt);
   transport(state, dt);
   if (state.fields.has(solid_velocity_name(0))) impose_wall_velocity(state);
@@ -727,7 +762,8 @@ void TwoPhaseFlow::transport(State& state, double dt) {
       momentum_.begin(ctx, s > 0);
     }
     // every sub-step of the VOF reads the projected field, which momentum_ leaves
-    // untouched until finish()
+    // untouched until finish(), and weights its fluxes with the projection's face porosity
+    vof_.set_face_porosity(porous && n > 1 ? &eps_old_ : nullptr);
     vof_.transport(state, h, e0, e1, advect_momentum_ ? &momentum_ : nullptr);
     if (advect_momentum_) {
       if (s + 1 < n) momentum_.finish_substep(e1);
@@ -741,6 +777,8 @@ void TwoPhaseFlow::diagnostics(const State& state, Diagnostics& out) const {
   FluidDiagnosticsInput in{&state, &props_, report_, gravity_.norm()};
   add_fluid_diagnostics(in, out);
   out.emplace_back("max_divergence", last_divergence_);
+  if (porous_ && state.fields.has(impeller_face_name(0)))
+    out.emplace_back("blade_held_porosity_cells", static_cast<double>(blade_held_cells_));
   out.emplace_back("transport_substeps", transport_substeps_);
   out.emplace_back("pressure_iterations", last_iterations_);
   out.emplace_back("pressure_residual", last_residual_);

@@ -24,6 +24,7 @@
 #include "fluid/momentum_transport.hpp"
 #include "fluid/prescribed_porosity.hpp"
 #include "fluid/pressure_solver.hpp"
+#include "fluid/sealed_cells.hpp"
 #include "solver/module.hpp"
 #include "vof/curvature.hpp"
 #include "vof/vof_advection.hpp"
@@ -163,6 +164,8 @@ class TwoPhaseFlow : public Module {
   void project(State& state, double dt);
   void transport(State& state, double dt);
   double max_divergence(const State& state, double dt) const;
+  /// The open fractions and, with a turning impeller, its forcing marks.
+  ClosedFaces closed_faces(const State& state) const;
   /// Largest face speed, scaled in porous cells to the Courant number the VOF sees
   /// (eps_new: the end-of-step porosity, when known).
   double max_face_speed(const State& state, const std::vector<double>* eps_new = nullptr) const;
@@ -192,6 +195,8 @@ class TwoPhaseFlow : public Module {
   double last_residual_ = 0.0;
   double last_dt_ = 0.0;
   double last_divergence_ = 0.0;
+  long blade_held_cells_ = 0;  // cells sealed by a blade that kept their porosity this step
+  std::array<const double*, 3> whole_faces_{nullptr, nullptr, nullptr};  // the blade's marks: eps_f = 1
   int transport_substeps_ = 1;  // VOF sub-steps of the last step
   CurvatureStats last_curvature_{};
   // work arrays (padded layout)

@@ -169,6 +169,8 @@ void VofAdvection::sweep(State& state, int d, double dt, const std::vector<doubl
   const double lambda = dt / g.h();
   const long sd = g.stride(d);
   const int nd = g.n(d);
+  const double* whole = whole_faces_[static_cast<std::size_t>(d)];
+  const std::vector<double>* fe = face_eps_ ? face_eps_ : eps;
 
   // Geometric fluxes (in units of cell volume) through the low face of every cell and
   // through the high boundary face: the liquid in the slab of the donor cell that the
@@ -181,7 +183,7 @@ void VofAdvection::sweep(State& state, int d, double dt, const std::vector<doubl
       for (int i = 0; i < hi[0]; ++i) {
         const long f = g.index(i, j, k);
         // signed Courant number of this face, times the face porosity
-        const double ef = eps ? 0.5 * ((*eps)[f - sd] + (*eps)[f]) : 1.0;
+        const double ef = !eps || (whole && whole[f] > 0.5) ? 1.0 : 0.5 * ((*fe)[f - sd] + (*fe)[f]);
         const double s = u[f] * lambda * ef;
         vflux_[f] = s;
         if (s == 0.0) {

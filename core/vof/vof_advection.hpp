@@ -4,6 +4,7 @@
 // 2853-2865). With a discretely divergence-free velocity and CFL <= 1/2 per direction
 // the liquid volume is conserved to round-off and 0 <= alpha <= 1 holds.
 // See docs/theory.md, "VOF advection".
+#include <array>
 #include <functional>
 
 #include "case/schema.hpp"
@@ -51,6 +52,14 @@ class VofAdvection : public Module {
   void set_ghost_filler(std::function<void(const Grid&, std::vector<double>&)> f) { fill_ghosts_ = std::move(f); }
   /// Porosity used by the diagnostics (liquid volume = sum eps alpha dV); null: 1.
   void set_porosity(const std::vector<double>* eps) { eps_ = eps; }
+  /// Per direction, marks (> 1/2) of the faces whose porosity is 1 whatever their cells'
+  /// (a turning blade's: TwoPhaseFlow::face_porosity); nulls: none.
+  void set_whole_faces(const std::array<const double*, 3>& marks) { whole_faces_ = marks; }
+  /// The cells' porosity whose face means weight the fluxes, when it is not the sweeps'
+  /// eps_old: the sub-steps of one projected step take the projection's (the
+  /// velocity's divergence matches it), while the cells' eps moves on through them; null:
+  /// eps_old.
+  void set_face_porosity(const std::vector<double>* eps) { face_eps_ = eps; }
   /// W&Y's frozen indicator cc (1 where alpha > 1/2 at the start of the step).
   const std::vector<double>& dilation_indicator() const { return cc_; }
   /// Initial liquid volume, for drift diagnostics.
@@ -78,6 +87,8 @@ class VofAdvection : public Module {
   std::vector<double> cc_, mx_, my_, mz_, plane_, flux_, vflux_, divsum_;
   std::function<void(const Grid&, std::vector<double>&)> fill_ghosts_;
   const std::vector<double>* eps_ = nullptr;
+  std::array<const double*, 3> whole_faces_{nullptr, nullptr, nullptr};
+  const std::vector<double>* face_eps_ = nullptr;
 };
 
 /// Youngs' normal (pointing out of the liquid) of cell (i,j,k): minus the 27-point

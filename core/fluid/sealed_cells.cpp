@@ -1,0 +1,21 @@
+#include "fluid/sealed_cells.hpp"
+
+namespace demvof {
+
+long hold_porosity_in_blade_cells(const Grid& g, const ClosedFaces& f, const std::vector<double>& eps_old,
+                                  std::vector<double>& eps) {
+  long held = 0;
+#pragma omp parallel for collapse(2) reduction(+ : held)
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const long c = g.index(i, j, k);
+        bool by_blade = false;
+        if (!cell_sealed(g, f, c, by_blade) || !by_blade) continue;
+        eps[static_cast<std::size_t>(c)] = eps_old[static_cast<std::size_t>(c)];
+        ++held;
+      }
+  return held;
+}
+
+}  // namespace demvof
