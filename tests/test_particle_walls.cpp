@@ -378,3 +378,38 @@ TEST(ParticleWalls, ScreeningTheTurningImpellerByItsRingChangesNoContact) {
   EXPECT_GT(contacts, 3000);             // the blades, the shaft and the baffles are touched
   EXPECT_LT(checked_a, 0.5 * checked_b);  // and most spheres are far from them
 }
+
+TEST(ParticleWalls, TheHeadsScreeningBoundNeverExceedsItsContactDistance) {
+  // The elliptical head of the paper's vessel (T = 0.19 m, E = T/4): head_gap_bound, which
+  // screens the head at each list build, stays below the distance the force loop finds
+  // (wall_contact) everywhere below the join, and is within a few millimetres of it on
+  // the axis; above the join, where the head never acts, it grows with the height.
+  dem::Wall head;
+  head.kind = dem::Wall::Kind::elliptical_head;
+  head.radius = 0.095, head.head_height = 0.0475;
+  head.point = Vec3(0.0, 0.0, 0.0475);
+  unsigned seed = 7u;
+  const auto uniform = [&seed](double a, double b) {
+    seed = seed * 1664525u + 1013904223u;
+    return a + (b - a) * static_cast<double>(seed >> 8) / 16777216.0;
+  };
+  int below = 0;
+  for (int n = 0; n < 20000; ++n) {
+    const Vec3 x(uniform(-0.1, 0.1), uniform(-0.1, 0.1), uniform(-0.01, 0.06));
+    dem::WallContact c;
+    const double bound = dem::head_gap_bound(head, x, kR);
+    if (!dem::wall_contact(head, x, 1e300, c)) {
+      EXPECT_GE(x[2], head.point[2]);  // no contact only above the join
+      EXPECT_NEAR(bound, kR + x[2] - head.point[2], 1e-15);
+      continue;
+    }
+    ++below;
+    EXPECT_LE(bound, c.gap + 1e-12) << x.transpose();
+  }
+  EXPECT_GT(below, 5000);
+  dem::WallContact c;
+  const Vec3 on_axis(0.0, 0.0, 0.01);  // 10 mm above the lowest point
+  ASSERT_TRUE(dem::wall_contact(head, on_axis, 1e300, c));
+  EXPECT_NEAR(c.gap, 0.01, 1e-9);
+  EXPECT_NEAR(dem::head_gap_bound(head, on_axis, kR), 0.01, 1e-6);
+}

@@ -278,8 +278,8 @@ void Engine::find_wall_candidates() {
   // loop. A distance field is screened by the ring that holds its surface at any angle
   // (Wall::ring): its sampled distance, trilinear between exact nodes of a 1-Lipschitz
   // distance, is at most sqrt(3) spacings below the exact one, which is at least the
-  // ring's gap. A field without a ring and the head (cut off at its join, so the gap
-  // jumps there) are checked for every sphere and step.
+  // ring's gap. The elliptical head by head_gap_bound; a field without a ring is
+  // checked for every sphere and step.
   sync_wall_springs();  // by the rows about to be replaced
   const std::size_t n = p_.size(), nw = walls_.size();
   const std::vector<double>& xb = list_.positions_at_build();
@@ -316,13 +316,14 @@ void Engine::find_wall_candidates() {
     const Wall& wl = walls_[w];
     const bool plane = wl.kind == Wall::Kind::plane, cylinder = wl.kind == Wall::Kind::cylinder;
     const bool ring = wl.kind == Wall::Kind::distance_field && wl.ring.bounded();
+    const bool head = wl.kind == Wall::Kind::elliptical_head;
     // a wrap through a periodic side moves the sphere a period: only a gap that does not
     // change along the periodic axes (a plane's normal across them, the cylinder's axis
     // along them) may be screened; a ring's changes along every axis
     bool across_periodic = false;
     for (int a = 0; a < 3; ++a)
-      if (s_.periodic.on[a] && (plane ? wl.normal[a] != 0.0 : (ring || a != 2))) across_periodic = true;
-    if ((plane || cylinder || ring) && !across_periodic) screened.push_back(w);
+      if (s_.periodic.on[a] && (plane ? wl.normal[a] != 0.0 : (ring || head || a != 2))) across_periodic = true;
+    if ((plane || cylinder || ring || head) && !across_periodic) screened.push_back(w);
     else always |= 1u << w;
     // (and the stored values' float rounding, far below a thousandth of a spacing)
     if (ring) field_slack[w] = (std::sqrt(3.0) + 1e-3) * wl.field->spacing();
@@ -341,6 +342,8 @@ void Engine::find_wall_candidates() {
         gap = (x - wl.point).dot(wl.normal);
       } else if (wl.kind == Wall::Kind::distance_field) {
         gap = wl.ring.gap(wl.point, x) - field_slack[w];
+      } else if (wl.kind == Wall::Kind::elliptical_head) {
+        gap = head_gap_bound(wl, x, p_.radius[i]);
       } else {  // the whole cylinder's gap, its lower cut-off z_min ignored
         const double dx = x[0] - wl.point[0], dy = x[1] - wl.point[1];
         gap = wl.radius - std::sqrt(dx * dx + dy * dy);

@@ -100,6 +100,22 @@ inline void closest_on_ellipse(double a, double b, double r, double w, double& q
   qw = b * b * w / (t + b * b);
 }
 
+/// A lower bound of the distance from a sphere's centre x to an elliptical head, for
+/// screening: the head acts only on centres at or below its join (depth w >= 0), and
+/// there, with rho = sqrt((r/a)^2 + (w/b)^2) < 1, the distance to the half-ellipsoid is at
+/// least b (1 - rho) (the ellipsoid scaled by rho, grown by b (1 - rho), lies inside it:
+/// it holds the ball of radius b <= a about its centre and is convex). Above the join it
+/// returns `radius` plus the height above it, so that the sphere counts only when it can
+/// reach the join in the screening's margin.
+inline double head_gap_bound(const Wall& wl, const Vec3& x, double radius) {
+  const double w = wl.point[2] - x[2];
+  if (w < 0.0) return radius - w;
+  const double dx = x[0] - wl.point[0], dy = x[1] - wl.point[1];
+  const double a = wl.radius, b = wl.head_height;
+  const double rho = std::sqrt((dx * dx + dy * dy) / (a * a) + (w * w) / (b * b));
+  return rho < 1.0 ? b * (1.0 - rho) - 1e-9 * a : 0.0;  // (and the bisection's rounding)
+}
+
 /// wall_contact() of a plane (the force loop takes it inline: most walls are planes).
 [[gnu::always_inline]] inline bool plane_contact(const Wall& wl, const Vec3& x, double reach, WallContact& c) {
   c.gap = (x - wl.point).dot(wl.normal);
