@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "fluid/two_phase_flow.hpp"
 #include "support.hpp"
 #include "tank_support.hpp"
 
@@ -57,6 +58,26 @@ TEST_P(FullTank, AFewStepsKeepEverySphereInsideAndTheLiquidVolume) {
     outside += r2 > 1.0 || z < bottom_z || z > p.real("geometry.level") ? 1 : 0;
   }
   EXPECT_EQ(outside, 0);
+
+  // the spheres' volume lies in the cells the fluid reaches, none in a cell whose six
+  // faces the walls close (a cut cell at the wall, the solid beyond)
+  const Grid& g = sim->state().grid;
+  const auto& eps = sim->state().fields.get("porosity");
+  double in_fluid = 0.0, in_closed = 0.0, spheres = 0.0;
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const long c = g.index(i, j, k);
+        bool open = false;
+        for (int a = 0; a < 3; ++a) {
+          const auto& f = sim->state().fields.get(TwoPhaseFlow::open_fraction_name(a));
+          open = open || f[static_cast<std::size_t>(c)] > 0.5 || f[static_cast<std::size_t>(c + g.stride(a))] > 0.5;
+        }
+        (open ? in_fluid : in_closed) += (1.0 - eps[static_cast<std::size_t>(c)]) * g.cell_volume();
+      }
+  for (double dia : v.scalars.at("diameter")) spheres += 3.14159265358979323846 / 6.0 * dia * dia * dia;
+  EXPECT_EQ(in_closed, 0.0);
+  EXPECT_NEAR(in_fluid / spheres, 1.0, 1e-12);
 
   const std::string h = header_of(dir + "/timeseries.csv");
   for (const char* column : {",rsd,", ",bottom_particle_fraction,", ",particle_count,", ",liquid_volume_drift,",

@@ -331,6 +331,7 @@ void FluidParticleCoupling::setup(State& state) {
 
 void FluidParticleCoupling::prepare(State& state) {
   // after the DEM placed the particles and before the flow records its liquid volume
+  find_receiving_cells(state);
   update_porosity(state);
   if (rsd_cylinder_) set_bed_top();
   // a restart: the relaxed pressure forces, in the particles' order of the checkpoint (the
@@ -340,6 +341,31 @@ void FluidParticleCoupling::prepare(State& state) {
   have_force_ = !restored_force_.empty() && restored_force_.size() == p.pressure_force.size();
   if (have_force_) p.pressure_force = restored_force_;
   restored_force_.clear();
+}
+
+void FluidParticleCoupling::find_receiving_cells(const State& state) {
+  // A cell whose six faces the walls close (a cut cell at the vessel's wall, the solid
+  // beyond it) is out of the flow's reach: a share of a sphere's volume there is volume
+  // no fluid makes room for, missing from the fluid cells beside it (4 % of the spheres'
+  // volume lay in such cells of the paper's flat tank), and its eps changes where nothing
+  // can move. The kernel gives such shares to the fluid cells instead.
+  const Grid& g = state.grid;
+  kernel_.fluid_cells = nullptr;
+  if (!state.fields.has(TwoPhaseFlow::open_fraction_name(0))) return;
+  const double* open[3];
+  for (int d = 0; d < 3; ++d) open[d] = state.fields.get(TwoPhaseFlow::open_fraction_name(d)).data();
+  receiving_.assign(g.padded_size(), 0);
+  long closed = 0;
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const long c = g.index(i, j, k);
+        bool any = false;
+        for (int d = 0; d < 3 && !any; ++d) any = open[d][c] > 0.5 || open[d][c + g.stride(d)] > 0.5;
+        receiving_[static_cast<std::size_t>(c)] = any ? 1 : 0;
+        closed += any ? 0 : 1;
+      }
+  if (closed > 0) kernel_.fluid_cells = &receiving_;
 }
 
 void FluidParticleCoupling::update_porosity(State& state) {

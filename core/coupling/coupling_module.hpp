@@ -61,6 +61,9 @@ class FluidParticleCoupling : public Module {
   /// eps from the particles' current positions (and, two-way, the reaction) into the state.
   void feedback(State& state, double dt);
   void update_porosity(State& state);
+  /// The cells that take the particles' volume: those with a face the walls leave open
+  /// (kernel_.fluid_cells), found once the geometry has closed its faces.
+  void find_receiving_cells(const State& state);
   /// Two-way with the correction: the reaction's share of each particle's disturbance, and
   /// the disturbance advanced over the step.
   void advance_self_induced(const State& state, double dt);
@@ -98,6 +101,7 @@ class FluidParticleCoupling : public Module {
   std::array<std::vector<double>, 3> velocity_cells_;  // cell-centred u_f components (velocity gradient)
   const coupling::DragLaw* drag_;  // nullptr: no drag
   coupling::KernelOptions kernel_;
+  std::vector<char> receiving_;  // padded layout: 1 where the kernel may put a share
   double min_porosity_;
   double particle_cfl_;
   Vec3 gravity_;
