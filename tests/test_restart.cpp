@@ -112,23 +112,39 @@ TEST(Restart, RefusesAFileThatIsNotACheckpoint) {
   EXPECT_THROW(sim2->start(dir + "/missing.h5"), InputError);
 }
 
-TEST(Restart, ACoupledTankWithItsTurningImpellerContinuesBitForBit) {
-  // the demo tank (two-way coupling, the impeller closed to the projection, its torque a
-  // running mean, the particles' held pressure) with 500 spheres: 2N steps against N +
-  // restart + N, the fields and the time series' last row the same to the bit
+// The demo tank (two-way coupling, the impeller closed to the projection, its torque a
+// running mean, the particles' held pressure) with 500 spheres and `extra` keys: 2N steps
+// against N + restart + N, the fields and the time series' last row the same to the bit.
+// Returns the cells a blade held at the checkpoint.
+static double expect_coupled_restart_bit_for_bit(const std::vector<std::string>& extra, const std::string& tag) {
   const std::string src = std::string(DEMVOF_SOURCE_DIR) + "/cases/demo.toml";
   const auto go = [&](const std::string& dir, int steps, const std::string& restart) {
     RunResult r;
-    test::run_tank_case(src, {"insertion.count=500", "time.max_steps=" + std::to_string(steps)}, dir, r, restart);
-    ASSERT_EQ(r.status, RunStatus::completed) << r.message;
+    std::vector<std::string> keys{"insertion.count=500", "time.max_steps=" + std::to_string(steps)};
+    keys.insert(keys.end(), extra.begin(), extra.end());
+    test::run_tank_case(src, keys, dir, r, restart);
+    EXPECT_EQ(r.status, RunStatus::completed) << r.message;
   };
-  const std::string a = test::scratch_dir("restart-coupled-a"), b = test::scratch_dir("restart-coupled-b");
+  const std::string a = test::scratch_dir("restart-coupled-a" + tag), b = test::scratch_dir("restart-coupled-b" + tag);
   go(a, 24, "");
   go(b, 12, "");
+  const auto held_at = [](const std::string& csv) {  // the last row's held cells, if any
+    std::stringstream in(test::read_file(csv));
+    std::string header, line, last;
+    std::getline(in, header);
+    while (std::getline(in, line))
+      if (!line.empty()) last = line;
+    std::stringstream hs(header), ls(last);
+    for (std::string h, v; std::getline(hs, h, ',') && std::getline(ls, v, ',');)
+      if (h == "blade_held_porosity_cells") return std::stod(v);
+    return 0.0;
+  };
+  const double held = held_at(b + "/timeseries.csv");
   go(b, 12, b + "/checkpoint.h5");
   for (const char* name : {"/fields/u_x", "/fields/alpha", "/fields/pressure", "/fields/porosity", "/fields/coupling_particle_pressure"}) {
     const auto fa = field(a + "/checkpoint.h5", name), fb = field(b + "/checkpoint.h5", name);
-    ASSERT_EQ(fa.size(), fb.size()) << name;
+    EXPECT_EQ(fa.size(), fb.size()) << name;
+    if (fa.size() != fb.size()) continue;
     EXPECT_EQ(0, std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(double))) << name << " differs after restart";
   }
   // the time series' last row, column by column (torque, power number, ...), but for the
@@ -149,9 +165,23 @@ TEST(Restart, ACoupledTankWithItsTurningImpellerContinuesBitForBit) {
   };
   const auto [names, ra] = rows(a + "/timeseries.csv");
   const auto rb = rows(b + "/timeseries.csv").second;
-  ASSERT_EQ(ra.size(), rb.size());
+  EXPECT_EQ(ra.size(), rb.size());
+  if (ra.size() != rb.size()) return held;
   for (std::size_t c = 0; c < ra.size(); ++c)
     if (names[c] != "voxelise_seconds") {
       EXPECT_EQ(ra[c], rb[c]) << names[c] << " differs after restart";
     }
+  return held;
+}
+
+TEST(Restart, ACoupledTankWithItsTurningImpellerContinuesBitForBit) {
+  expect_coupled_restart_bit_for_bit({}, "");
+}
+
+TEST(Restart, SpheresAmongTheBladesContinueBitForBit) {
+  // spheres poured about the blades, so that at the checkpoint the blades seal cells
+  // whose porosity the flow holds (not the particles' of that moment)
+  const double held = expect_coupled_restart_bit_for_bit(
+      {"insertion.region_lower=[-0.05, -0.05, 0.055]", "insertion.region_upper=[0.05, 0.05, 0.075]"}, "-blades");
+  EXPECT_GT(held, 0.0);
 }

@@ -1,5 +1,7 @@
 #include "coupling/coupling_module.hpp"
 
+#include "fluid/sealed_cells.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +13,7 @@
 #include "coupling/lift_models.hpp"
 #include "coupling/self_induced_velocity.hpp"
 #include "dem/dem_module.hpp"
+#include "fluid/sealed_cells.hpp"
 #include "fluid/two_phase_flow.hpp"
 
 namespace demvof {
@@ -332,7 +335,17 @@ void FluidParticleCoupling::setup(State& state) {
 void FluidParticleCoupling::prepare(State& state) {
   // after the DEM placed the particles and before the flow records its liquid volume
   find_receiving_cells(state);
+  // A restart: the cells a blade seals keep the porosity the checkpoint holds (the flow
+  // holds it while they are sealed, and the particles' would differ); on a fresh start no
+  // blade has sealed a cell yet.
+  const std::vector<double> restored = state.fields.get("porosity");
   update_porosity(state);
+  if (state.fields.has(impeller_face_name(0)) && state.fields.has(TwoPhaseFlow::open_fraction_name(0))) {
+    const Grid& g = state.grid;
+    auto& eps = state.fields.get("porosity");
+    hold_porosity_in_blade_cells(g, closed_faces_of(state), restored, eps);
+    g.fill_ghosts(eps);
+  }
   if (rsd_cylinder_) set_bed_top();
   // a restart: the relaxed pressure forces, in the particles' order of the checkpoint (the
   // DEM's restore resizes the particle arrays, after this module's, so they are put in

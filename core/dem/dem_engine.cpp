@@ -160,13 +160,13 @@ void Engine::sync_wall_springs() const {
   wall_springs_live_ = false;
 }
 
-void Engine::rebuild() {
+void Engine::rebuild(bool reorder) {
   sync_near_springs();  // the build carries the list's history over
   sync_wall_springs();  // the slots are about to move
   const std::size_t n = p_.size();
   std::vector<std::size_t> previous(n);
   std::iota(previous.begin(), previous.end(), 0);
-  if (list_.builds() == 0 || ++rebuilds_since_reorder_ >= s_.reorder_every) {
+  if (reorder && (list_.builds() == 0 || ++rebuilds_since_reorder_ >= s_.reorder_every)) {
     // Reorder the arrays by linked cell: neighbours become neighbours in memory.
     double rmax = 0.0;
     for (double r : p_.radius) rmax = std::max(rmax, r);
@@ -708,7 +708,7 @@ void Engine::deserialize(const std::vector<double>& d) {
         if (wall_history_[w][kHistory * i + q] != 0.0) wall_mask_[i] |= static_cast<std::uint16_t>(1u << w);
   if (new_skin) {
     skin_ = s_.skin;
-    rebuild();
+    rebuild(false);  // the coupling's restored per-particle state is in this order
   }
   prepared_ = true;
   forecast_.valid = false;  // a first kick before the force loop, which checks the skin

@@ -209,7 +209,9 @@ class Engine {
   /// are wall_history_[wall] at the slot and wall_springs_ at place s.
   template <class F>
   void for_each_wall_spring(F&& f) const;
-  void rebuild();
+  /// Build the list anew; `reorder`: also permute the arrays into cell order when due
+  /// (never on a restart, whose per-particle state of other modules is in the checkpoint's order).
+  void rebuild(bool reorder = true);
   /// Per particle, the walls within reach until the next rebuild.
   void find_wall_candidates();
   /// The force loop's work before each row (row_work_), from the list and its build

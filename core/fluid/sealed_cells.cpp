@@ -1,5 +1,8 @@
 #include "fluid/sealed_cells.hpp"
 
+#include "fluid/two_phase_flow.hpp"
+#include "solver/state.hpp"
+
 namespace demvof {
 
 long hold_porosity_in_blade_cells(const Grid& g, const ClosedFaces& f, const std::vector<double>& eps_old,
@@ -16,6 +19,16 @@ long hold_porosity_in_blade_cells(const Grid& g, const ClosedFaces& f, const std
         ++held;
       }
   return held;
+}
+
+ClosedFaces closed_faces_of(const State& state) {
+  ClosedFaces f;
+  const bool blades = state.fields.has(impeller_face_name(0));
+  for (int d = 0; d < 3; ++d) {
+    f.open[d] = state.fields.get(TwoPhaseFlow::open_fraction_name(d)).data();
+    if (blades) f.blade[d] = state.fields.get(impeller_face_name(d)).data();
+  }
+  return f;
 }
 
 }  // namespace demvof

@@ -37,4 +37,9 @@ inline bool cell_sealed(const Grid& g, const ClosedFaces& f, long c, bool& by_bl
 long hold_porosity_in_blade_cells(const Grid& g, const ClosedFaces& f, const std::vector<double>& eps_old,
                                   std::vector<double>& eps);
 
+struct State;
+/// The open fractions of the two-phase flow's faces and, with a turning impeller, its
+/// forcing marks, as the state holds them.
+ClosedFaces closed_faces_of(const State& state);
+
 }  // namespace demvof

@@ -639,15 +639,7 @@ void TwoPhaseFlow::project(State& state, double dt) {
   last_divergence_ = max_divergence(state, dt);
 }
 
-ClosedFaces TwoPhaseFlow::closed_faces(const State& state) const {
-  ClosedFaces f;
-  const bool blades = state.fields.has(impeller_face_name(0));
-  for (int d = 0; d < 3; ++d) {
-    f.open[d] = state.fields.get(open_fraction_name(d)).data();
-    if (blades) f.blade[d] = state.fields.get(impeller_face_name(d)).data();
-  }
-  return f;
-}
+ClosedFaces TwoPhaseFlow::closed_faces(const State& state) const { return closed_faces_of(state); }
 
 double TwoPhaseFlow::max_divergence(const State& state, double dt) const {
   // |div(eps_f u) + d(eps)/dt| of the projected velocity, 1/s, over the cells the
