@@ -8,7 +8,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "fluid/two_phase_flow.hpp"
+#include "fluid/sealed_cells.hpp"
 #include "support.hpp"
 #include "tank_support.hpp"
 
@@ -63,17 +63,15 @@ TEST_P(FullTank, AFewStepsKeepEverySphereInsideAndTheLiquidVolume) {
   // faces the walls close (a cut cell at the wall, the solid beyond)
   const Grid& g = sim->state().grid;
   const auto& eps = sim->state().fields.get("porosity");
+  ClosedFaces walls = closed_faces_of(sim->state());
+  for (auto& b : walls.blade) b = nullptr;  // the vessel's walls only
   double in_fluid = 0.0, in_closed = 0.0, spheres = 0.0;
   for (int k = 0; k < g.nz(); ++k)
     for (int j = 0; j < g.ny(); ++j)
       for (int i = 0; i < g.nx(); ++i) {
         const long c = g.index(i, j, k);
-        bool open = false;
-        for (int a = 0; a < 3; ++a) {
-          const auto& f = sim->state().fields.get(TwoPhaseFlow::open_fraction_name(a));
-          open = open || f[static_cast<std::size_t>(c)] > 0.5 || f[static_cast<std::size_t>(c + g.stride(a))] > 0.5;
-        }
-        (open ? in_fluid : in_closed) += (1.0 - eps[static_cast<std::size_t>(c)]) * g.cell_volume();
+        bool by_blade = false;
+        (cell_sealed(g, walls, c, by_blade) ? in_closed : in_fluid) += (1.0 - eps[static_cast<std::size_t>(c)]) * g.cell_volume();
       }
   for (double dia : v.scalars.at("diameter")) spheres += 3.14159265358979323846 / 6.0 * dia * dia * dia;
   EXPECT_EQ(in_closed, 0.0);

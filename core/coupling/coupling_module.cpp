@@ -1,7 +1,5 @@
 #include "coupling/coupling_module.hpp"
 
-#include "fluid/sealed_cells.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -365,18 +363,18 @@ void FluidParticleCoupling::find_receiving_cells(const State& state) {
   const Grid& g = state.grid;
   kernel_.fluid_cells = nullptr;
   if (!state.fields.has(TwoPhaseFlow::open_fraction_name(0))) return;
-  const double* open[3];
-  for (int d = 0; d < 3; ++d) open[d] = state.fields.get(TwoPhaseFlow::open_fraction_name(d)).data();
+  ClosedFaces walls = closed_faces_of(state);
+  for (auto& b : walls.blade) b = nullptr;  // the turning blades' cells change every step
   receiving_.assign(g.padded_size(), 0);
   long closed = 0;
   for (int k = 0; k < g.nz(); ++k)
     for (int j = 0; j < g.ny(); ++j)
       for (int i = 0; i < g.nx(); ++i) {
         const long c = g.index(i, j, k);
-        bool any = false;
-        for (int d = 0; d < 3 && !any; ++d) any = open[d][c] > 0.5 || open[d][c + g.stride(d)] > 0.5;
-        receiving_[static_cast<std::size_t>(c)] = any ? 1 : 0;
-        closed += any ? 0 : 1;
+        bool by_blade = false;
+        const bool sealed = cell_sealed(g, walls, c, by_blade);
+        receiving_[static_cast<std::size_t>(c)] = sealed ? 0 : 1;
+        closed += sealed ? 1 : 0;
       }
   if (closed > 0) kernel_.fluid_cells = &receiving_;
 }

@@ -639,14 +639,12 @@ void TwoPhaseFlow::project(State& state, double dt) {
   last_divergence_ = max_divergence(state, dt);
 }
 
-ClosedFaces TwoPhaseFlow::closed_faces(const State& state) const { return closed_faces_of(state); }
-
 double TwoPhaseFlow::max_divergence(const State& state, double dt) const {
   // |div(eps_f u) + d(eps)/dt| of the projected velocity, 1/s, over the cells the
   // projection reaches (a sealed cell's eps may change where no fluid moves: the
   // particles' kernel reaches across the vessel's wall)
   const Grid& g = state.grid;
-  const ClosedFaces closed = closed_faces(state);
+  const ClosedFaces closed = closed_faces_of(state);
   const bool porous = porous_;
   const double* e = state.fields.get("porosity").data();
   const double* eo = eps_old_.data();
@@ -704,8 +702,9 @@ void TwoPhaseFlow::advance(State& state, double dt) {
   // thinned. The projection does not reach those cells; nothing else could keep them.
   whole_faces_ = {nullptr, nullptr, nullptr};
   if (porous_ && state.fields.has(impeller_face_name(0))) {
-    for (int d = 0; d < 3; ++d) whole_faces_[static_cast<std::size_t>(d)] = state.fields.get(impeller_face_name(d)).data();
-    blade_held_cells_ = hold_porosity_in_blade_cells(g, closed_faces(state), eps_old_, eps);
+    const ClosedFaces closed = closed_faces_of(state);
+    whole_faces_ = {closed.blade[0], closed.blade[1], closed.blade[2]};
+    blade_held_cells_ = hold_porosity_in_blade_cells(g, closed, eps_old_, eps);
     g.fill_ghosts(eps);
   }
   vof_.set_whole_faces(whole_faces_);

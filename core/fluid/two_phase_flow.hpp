@@ -164,8 +164,6 @@ class TwoPhaseFlow : public Module {
   void project(State& state, double dt);
   void transport(State& state, double dt);
   double max_divergence(const State& state, double dt) const;
-  /// The open fractions and, with a turning impeller, its forcing marks.
-  ClosedFaces closed_faces(const State& state) const;
   /// Largest face speed, scaled in porous cells to the Courant number the VOF sees
   /// (eps_new: the end-of-step porosity, when known).
   double max_face_speed(const State& state, const std::vector<double>* eps_new = nullptr) const;
